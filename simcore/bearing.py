@@ -1,0 +1,404 @@
+"""Bearing definitions: geometry, materials, cage and housing, loaded from validated TOML files.
+
+A bearing file (``configs/bearings/NAME.toml``) holds SI values only; the key names are part of
+the project's interface and must not change. :func:`load_bearing` accepts a preset name (the file
+stem under the preset directory) or a path, validates the whole file, and returns a frozen
+:class:`Bearing`. Every problem is reported as an :class:`~simcore.errors.InputError` that names
+the key, e.g. ``geometry.inner_groove_factor: must be > 0.5 (got 0.49)``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from simcore.errors import InputError
+
+#: Directory of the preset bearing files; ``BEARINGSIM_BEARING_DIR`` overrides it.
+PRESET_DIR = Path(
+    os.environ.get(
+        "BEARINGSIM_BEARING_DIR", Path(__file__).resolve().parents[1] / "configs" / "bearings"
+    )
+)
+
+MATERIAL_PARTS = ("ball", "inner_ring", "outer_ring", "cage")
+GUIDE_RINGS = ("outer", "inner", "ball")
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """Internal geometry of a single-row ball bearing.
+
+    Attributes
+    ----------
+    balls : int
+        Number of balls z [-].
+    ball_diameter_m : float
+        Ball diameter D [m].
+    pitch_diameter_m : float
+        Pitch diameter d_m [m].
+    inner_groove_factor, outer_groove_factor : float
+        Groove curvature factors f_i, f_o = groove radius / D [-], both > 0.5.
+    contact_angle_deg : float
+        Free (initial) contact angle alpha_0 [deg]: the angle of the line through the two groove
+        curvature centres when the ball touches both races without load.
+    radial_clearance_m : float
+        Diametral (radial internal) clearance P_d [m], Harris's definition. It opens a radial gap
+        of P_d/2 between ball and races on top of the free-contact-angle geometry.
+    """
+
+    balls: int
+    ball_diameter_m: float
+    pitch_diameter_m: float
+    inner_groove_factor: float
+    outer_groove_factor: float
+    contact_angle_deg: float
+    radial_clearance_m: float = 0.0
+
+    @property
+    def total_curvature_distance_m(self) -> float:
+        """Distance between the groove curvature centres at zero load, A = (f_i + f_o - 1)·D [m]."""
+        return (self.inner_groove_factor + self.outer_groove_factor - 1.0) * self.ball_diameter_m
+
+    @property
+    def contact_angle_rad(self) -> float:
+        """Free contact angle [rad]."""
+        return math.radians(self.contact_angle_deg)
+
+
+@dataclass(frozen=True)
+class Material:
+    """Isotropic elastic material.
+
+    Attributes
+    ----------
+    elastic_modulus_pa : float
+        Young's modulus E [Pa].
+    poisson_ratio : float
+        Poisson's ratio nu [-].
+    density_kg_m3 : float
+        Density rho [kg/m^3].
+    """
+
+    elastic_modulus_pa: float
+    poisson_ratio: float
+    density_kg_m3: float
+
+
+@dataclass(frozen=True)
+class Materials:
+    """Materials of the four bearing parts."""
+
+    ball: Material
+    inner_ring: Material
+    outer_ring: Material
+    cage: Material
+
+
+@dataclass(frozen=True)
+class Cage:
+    """Cage clearances and guidance.
+
+    Attributes
+    ----------
+    pocket_clearance_m : float
+        Diametral clearance between ball and cage pocket [m].
+    guide_clearance_m : float
+        Diametral clearance between cage and its guiding land [m].
+    guided_on : str
+        ``"outer"`` or ``"inner"``: the ring whose land guides the cage; ``"ball"``: a
+        ball-riding cage (pressed steel), held only by the balls, with no land contact (the
+        guide clearance is then unused).
+    """
+
+    pocket_clearance_m: float
+    guide_clearance_m: float
+    guided_on: str = "outer"
+
+
+@dataclass(frozen=True)
+class Housing:
+    """2-DOF housing that carries the outer ring (paper Eq. 17), isotropic in y and z.
+
+    Attributes
+    ----------
+    mass_kg : float
+        Housing mass m_h [kg].
+    stiffness_n_m : float
+        Support stiffness k [N/m].
+    damping_n_s_m : float
+        Support damping c [N·s/m].
+    """
+
+    mass_kg: float
+    stiffness_n_m: float
+    damping_n_s_m: float
+
+
+@dataclass(frozen=True)
+class Bearing:
+    """A complete bearing definition, as loaded from a bearing TOML file.
+
+    Attributes
+    ----------
+    name : str
+        Bearing name.
+    geometry, materials, cage, housing
+        The validated sections of the file.
+    source : str
+        Citation of where the values come from (the file's optional ``source`` key).
+    path : str
+        The file it was loaded from.
+    """
+
+    name: str
+    geometry: Geometry
+    materials: Materials
+    cage: Cage
+    housing: Housing
+    source: str = ""
+    path: str = ""
+
+    def with_contact_angle(self, contact_angle_deg: float | None) -> Bearing:
+        """Return a copy with the free contact angle overridden (``None`` keeps it).
+
+        Parameters
+        ----------
+        contact_angle_deg : float or None
+            New free contact angle [deg], in [0, 60).
+        """
+        if contact_angle_deg is None:
+            return self
+        angle = _check_number("contact-angle-deg", contact_angle_deg, low=0.0, high=60.0,
+                              high_open=True)
+        return dataclasses.replace(
+            self, geometry=dataclasses.replace(self.geometry, contact_angle_deg=angle)
+        )
+
+    @property
+    def ball_mass_kg(self) -> float:
+        """Mass of one ball, rho·pi·D^3/6 [kg]."""
+        d = self.geometry.ball_diameter_m
+        return self.materials.ball.density_kg_m3 * math.pi * d**3 / 6.0
+
+    @property
+    def ball_inertia_kg_m2(self) -> float:
+        """Polar moment of inertia of one ball, m·D^2/10 [kg·m^2]."""
+        return self.ball_mass_kg * self.geometry.ball_diameter_m**2 / 10.0
+
+
+# --------------------------------------------------------------------------------------------
+# Schema and validation
+# --------------------------------------------------------------------------------------------
+# Each field: (type, lower bound, lower bound open?, upper bound, upper bound open?). Bounds that
+# are None are not checked. Cross-field rules live in _check_geometry.
+_GEOMETRY_FIELDS: dict[str, tuple] = {
+    "balls": (int, 3, False, 200, False),
+    "ball_diameter_m": (float, 0.0, True, None, False),
+    "pitch_diameter_m": (float, 0.0, True, None, False),
+    "inner_groove_factor": (float, 0.5, True, 1.0, True),
+    "outer_groove_factor": (float, 0.5, True, 1.0, True),
+    "contact_angle_deg": (float, 0.0, False, 60.0, True),
+    "radial_clearance_m": (float, 0.0, False, None, False),
+}
+_MATERIAL_FIELDS: dict[str, tuple] = {
+    "elastic_modulus_pa": (float, 0.0, True, None, False),
+    "poisson_ratio": (float, 0.0, False, 0.5, True),
+    "density_kg_m3": (float, 0.0, True, None, False),
+}
+_CAGE_FIELDS: dict[str, tuple] = {
+    "pocket_clearance_m": (float, 0.0, True, None, False),
+    "guide_clearance_m": (float, 0.0, True, None, False),
+    "guided_on": (str, None, False, None, False),
+}
+_HOUSING_FIELDS: dict[str, tuple] = {
+    "mass_kg": (float, 0.0, True, None, False),
+    "stiffness_n_m": (float, 0.0, True, None, False),
+    "damping_n_s_m": (float, 0.0, False, None, False),
+}
+_TOP_LEVEL = {"name", "source", "geometry", "material", "cage", "housing"}
+_OPTIONAL = {"radial_clearance_m": 0.0, "guided_on": "outer"}
+
+
+def _check_number(key: str, value: Any, *, integer: bool = False, low=None, low_open=False,
+                  high=None, high_open=False) -> float | int:
+    """Check one numeric value against its type and bounds; return it as int or float."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        kind = "an integer" if integer else "a number"
+        raise InputError(f"{key}: must be {kind} (got {type(value).__name__} {value!r})")
+    if integer and not isinstance(value, int):
+        if not float(value).is_integer():
+            raise InputError(f"{key}: must be an integer (got {value!r})")
+        value = int(value)
+    if not integer and not math.isfinite(value):
+        raise InputError(f"{key}: must be finite (got {value!r})")
+    if low is not None and (value < low or (low_open and value == low)):
+        op = ">" if low_open else ">="
+        raise InputError(f"{key}: must be {op} {low:g} (got {value!r})")
+    if high is not None and (value > high or (high_open and value == high)):
+        op = "<" if high_open else "<="
+        raise InputError(f"{key}: must be {op} {high:g} (got {value!r})")
+    return int(value) if integer else float(value)
+
+
+def _check_table(prefix: str, table: Any, fields: dict[str, tuple]) -> dict[str, Any]:
+    """Validate one TOML table against its field schema; return the converted values."""
+    if not isinstance(table, dict):
+        raise InputError(f"{prefix}: must be a table (got {type(table).__name__})")
+    unknown = sorted(set(table) - set(fields))
+    if unknown:
+        raise InputError(
+            f"{prefix}.{unknown[0]}: unknown key (legal keys: {', '.join(fields)})"
+        )
+    out: dict[str, Any] = {}
+    for key, (kind, low, low_open, high, high_open) in fields.items():
+        full = f"{prefix}.{key}"
+        if key not in table:
+            if key in _OPTIONAL:
+                out[key] = _OPTIONAL[key]
+                continue
+            raise InputError(f"{full}: missing required key")
+        value = table[key]
+        if kind is str:
+            if not isinstance(value, str):
+                raise InputError(f"{full}: must be a string (got {value!r})")
+            out[key] = value
+        else:
+            out[key] = _check_number(full, value, integer=kind is int, low=low,
+                                     low_open=low_open, high=high, high_open=high_open)
+    return out
+
+
+def _check_geometry(g: Geometry) -> None:
+    """Cross-field geometric feasibility checks."""
+    if g.ball_diameter_m >= g.pitch_diameter_m:
+        raise InputError(
+            f"geometry.ball_diameter_m: must be smaller than geometry.pitch_diameter_m "
+            f"({g.ball_diameter_m!r} >= {g.pitch_diameter_m!r})"
+        )
+    # The balls must fit around the pitch circle without overlapping: z·D < pi·d_m.
+    chord = g.pitch_diameter_m * math.sin(math.pi / g.balls)
+    if g.ball_diameter_m >= chord:
+        raise InputError(
+            f"geometry.balls: {g.balls} balls of {g.ball_diameter_m!r} m do not fit on a "
+            f"{g.pitch_diameter_m!r} m pitch circle (need D < d_m·sin(pi/z) = {chord:.4g} m)"
+        )
+    if g.radial_clearance_m >= 0.5 * g.ball_diameter_m:
+        raise InputError(
+            f"geometry.radial_clearance_m: must be much smaller than the ball diameter "
+            f"(got {g.radial_clearance_m!r} m)"
+        )
+
+
+def bearing_from_dict(data: dict[str, Any], origin: str = "<dict>") -> Bearing:
+    """Validate a parsed bearing definition and build a :class:`Bearing`.
+
+    Parameters
+    ----------
+    data : dict
+        The parsed TOML document.
+    origin : str
+        Where it came from, for the ``source`` attribute.
+
+    Raises
+    ------
+    InputError
+        On the first problem found, naming the key.
+    """
+    if not isinstance(data, dict):
+        raise InputError("bearing definition: must be a TOML table")
+    unknown = sorted(set(data) - _TOP_LEVEL)
+    if unknown:
+        raise InputError(
+            f"{unknown[0]}: unknown key (legal top-level keys: {', '.join(sorted(_TOP_LEVEL))})"
+        )
+    name = data.get("name")
+    if not isinstance(name, str) or not name:
+        raise InputError(f"name: must be a non-empty string (got {name!r})")
+    if "source" in data and not isinstance(data["source"], str):
+        raise InputError("source: must be a string")
+    for section in ("geometry", "material", "cage", "housing"):
+        if section not in data:
+            raise InputError(f"{section}: missing required table")
+    geometry = Geometry(**_check_table("geometry", data["geometry"], _GEOMETRY_FIELDS))
+    _check_geometry(geometry)
+
+    material_table = data["material"]
+    if not isinstance(material_table, dict):
+        raise InputError("material: must be a table with sub-tables " + ", ".join(MATERIAL_PARTS))
+    unknown = sorted(set(material_table) - set(MATERIAL_PARTS))
+    if unknown:
+        raise InputError(
+            f"material.{unknown[0]}: unknown key (legal keys: {', '.join(MATERIAL_PARTS)})"
+        )
+    parts = {}
+    for part in MATERIAL_PARTS:
+        if part not in material_table:
+            raise InputError(f"material.{part}: missing required table")
+        parts[part] = Material(
+            **_check_table(f"material.{part}", material_table[part], _MATERIAL_FIELDS)
+        )
+
+    cage = Cage(**_check_table("cage", data["cage"], _CAGE_FIELDS))
+    if cage.guided_on not in GUIDE_RINGS:
+        raise InputError(
+            f"cage.guided_on: must be one of {', '.join(GUIDE_RINGS)} (got {cage.guided_on!r})"
+        )
+    housing = Housing(**_check_table("housing", data["housing"], _HOUSING_FIELDS))
+    return Bearing(name=name, geometry=geometry, materials=Materials(**parts), cage=cage,
+                   housing=housing, source=data.get("source", ""), path=origin)
+
+
+def preset_names() -> list[str]:
+    """Names of the preset bearings shipped in ``configs/bearings``."""
+    return sorted(p.stem for p in PRESET_DIR.glob("*.toml"))
+
+
+def load_bearing(name_or_path: str | os.PathLike, contact_angle_deg: float | None = None
+                 ) -> Bearing:
+    """Load and validate a bearing by preset name or file path.
+
+    Parameters
+    ----------
+    name_or_path : str or path-like
+        A preset name (see :func:`preset_names`) or the path of a bearing TOML file.
+    contact_angle_deg : float, optional
+        Overrides the free contact angle [deg].
+
+    Returns
+    -------
+    Bearing
+
+    Raises
+    ------
+    InputError
+        Unknown preset, unreadable or malformed file, or any invalid key.
+    """
+    text = str(name_or_path)
+    path = Path(text)
+    if not (text.endswith(".toml") or os.sep in text or path.is_file()):
+        path = PRESET_DIR / f"{text}.toml"
+        if not path.is_file():
+            raise InputError(
+                f"bearing: unknown preset {text!r} (presets: {', '.join(preset_names())}; "
+                f"or give a path to a .toml file)"
+            )
+    if not path.is_file():
+        raise InputError(f"bearing: no such file {text!r}")
+    try:
+        with path.open("rb") as fh:
+            data = tomllib.load(fh)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"bearing: {path}: not valid TOML ({exc})") from None
+    except OSError as exc:
+        raise InputError(f"bearing: cannot read {path}: {exc.strerror}") from None
+    try:
+        bearing = bearing_from_dict(data, origin=str(path))
+    except InputError as exc:
+        raise InputError(f"{path.name}: {exc}") from None
+    return bearing.with_contact_angle(contact_angle_deg)

@@ -1,0 +1,219 @@
+"""Command-line interface: ``python -m simcore SUBCOMMAND ... [--json]``.
+
+Subcommands
+-----------
+contact
+    Hertz contact of one ball on a race under a given load.
+frequencies
+    Kinematic (pure-rolling) characteristic frequencies at a shaft speed.
+quasistatic
+    Jones-Harris quasi-static equilibrium under combined axial and radial load.
+bench-quasistatic
+    Times the quasi-static solve (a benchmark, not a test).
+
+Bad input (a negative load, an unknown preset, a malformed bearing file, a non-numeric value)
+gives one line on stderr naming the problem, and exit code 2; never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Sequence
+
+from simcore.bearing import Bearing, load_bearing
+from simcore.errors import InputError
+from simcore.hertz import DEFAULT_METHOD, METHODS, RACES, race_contact
+from simcore.kinematics import characteristic_frequencies
+from simcore.quasistatic import RACE_CONTROLS, solve_quasistatic
+
+EXIT_USAGE = 2
+
+
+class _OneLineParser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line on stderr and exit code 2."""
+
+    def error(self, message: str):  # noqa: D102 - argparse hook
+        raise InputError(f"{self.prog}: {message}")
+
+
+def _number(name: str, *, allow_zero: bool = True):
+    """argparse type for a finite, non-negative float that names its option on failure."""
+
+    def convert(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a number (got {text!r})") from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"must be finite (got {text!r})")
+        if value < 0.0 or (value == 0.0 and not allow_zero):
+            op = ">=" if allow_zero else ">"
+            raise argparse.ArgumentTypeError(f"must be {op} 0 (got {text!r})")
+        return value
+
+    convert.__name__ = name
+    return convert
+
+
+def _add_bearing_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--bearing", required=True,
+                   help="preset name (configs/bearings/NAME.toml) or path to a bearing file")
+    p.add_argument("--contact-angle-deg", type=_number("contact angle"), default=None,
+                   help="override the free contact angle [deg]")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``python -m simcore``."""
+    parser = _OneLineParser(prog="simcore", description=__doc__.split("\n\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_OneLineParser)
+
+    p = sub.add_parser("contact", help="Hertz contact of a ball on a race")
+    _add_bearing_options(p)
+    p.add_argument("--race", required=True, choices=RACES)
+    p.add_argument("--load-n", required=True, type=_number("load"), help="normal load Q [N]")
+    p.add_argument("--method", choices=METHODS, default=DEFAULT_METHOD,
+                   help=f"ellipticity from the curve fits or exact integrals ({DEFAULT_METHOD})")
+
+    p = sub.add_parser("frequencies", help="kinematic characteristic frequencies")
+    _add_bearing_options(p)
+    p.add_argument("--speed-rpm", required=True, type=_number("speed"), help="shaft speed [rpm]")
+
+    for name, helptext in (("quasistatic", "Jones-Harris quasi-static equilibrium"),
+                           ("bench-quasistatic", "time the quasi-static solve")):
+        p = sub.add_parser(name, help=helptext)
+        if name == "quasistatic":
+            _add_bearing_options(p)
+        else:
+            p.add_argument("--bearing", default="niu2017")
+            p.add_argument("--contact-angle-deg", type=_number("contact angle"), default=None)
+            p.add_argument("--json", action="store_true")
+            p.add_argument("--repeat", type=int, default=20, help="timed solves (20)")
+        default = None if name == "quasistatic" else 5000.0
+        p.add_argument("--speed-rpm", required=default is None, default=default,
+                       type=_number("speed"), help="inner-ring speed [rpm]")
+        p.add_argument("--axial-load-n", required=default is None,
+                       default=None if default is None else 1000.0,
+                       type=_number("load"), help="axial load on the inner ring [N]")
+        p.add_argument("--radial-load-n", required=default is None,
+                       default=None if default is None else 2000.0,
+                       type=_number("load"), help="radial load on the inner ring [N]")
+        p.add_argument("--race-control", choices=RACE_CONTROLS, default="outer",
+                       help="race-control hypothesis (outer)")
+        p.add_argument("--method", choices=METHODS, default=DEFAULT_METHOD)
+    return parser
+
+
+def _bearing(args: argparse.Namespace) -> Bearing:
+    return load_bearing(args.bearing, contact_angle_deg=args.contact_angle_deg)
+
+
+def _cmd_contact(args: argparse.Namespace) -> dict:
+    b = _bearing(args)
+    r = race_contact(b, args.race, args.load_n, b.geometry.contact_angle_rad, args.method)
+    return {
+        "bearing": b.name, "race": args.race, "load_n": r.load_n, "method": args.method,
+        "contact_angle_deg": b.geometry.contact_angle_deg,
+        "a_m": r.a_m, "b_m": r.b_m, "delta_m": r.delta_m,
+        "load_deflection_constant": r.load_deflection_constant, "pmax_pa": r.pmax_pa,
+        "ellipticity": r.ellipticity,
+    }
+
+
+def _cmd_frequencies(args: argparse.Namespace) -> dict:
+    b = _bearing(args)
+    out = {"bearing": b.name, "speed_rpm": args.speed_rpm,
+           "contact_angle_deg": b.geometry.contact_angle_deg}
+    out.update(characteristic_frequencies(b, args.speed_rpm))
+    return out
+
+
+def _cmd_quasistatic(args: argparse.Namespace) -> dict:
+    b = _bearing(args)
+    r = solve_quasistatic(b, args.speed_rpm, args.axial_load_n, args.radial_load_n,
+                          race_control=args.race_control, method=args.method)
+    kin = r.kinematics
+    balls = []
+    for j in range(b.geometry.balls):
+        balls.append({
+            "ball": j + 1,
+            "azimuth_deg": math.degrees(r.azimuth_rad[j]),
+            "alpha_inner_deg": math.degrees(r.alpha_inner_rad[j]),
+            "alpha_outer_deg": math.degrees(r.alpha_outer_rad[j]),
+            "load_inner_n": float(r.load_inner_n[j]),
+            "load_outer_n": float(r.load_outer_n[j]),
+            "attitude_angle_deg": math.degrees(kin.attitude_angle_rad[j]),
+            "orbital_speed_rad_s": float(kin.orbital_speed_rad_s[j]),
+            "spin_speed_rad_s": float(kin.spin_speed_rad_s[j]),
+            "centrifugal_force_n": float(r.centrifugal_force_n[j]),
+            "gyroscopic_moment_n_m": float(r.gyroscopic_moment_n_m[j]),
+        })
+    return {
+        "bearing": b.name, "speed_rpm": r.speed_rpm, "axial_load_n": r.axial_load_n,
+        "radial_load_n": r.radial_load_n, "contact_angle_deg": b.geometry.contact_angle_deg,
+        "race_control": r.race_control, "balls": balls,
+        "inner_ring": {
+            "axial_displacement_m": r.axial_displacement_m,
+            "radial_displacement_m": r.radial_displacement_m,
+            "displacement_xyz_m": [float(v) for v in r.ring_displacement_m],
+        },
+        "residual_n": [float(v) for v in r.residual_n],
+    }
+
+
+def _cmd_bench_quasistatic(args: argparse.Namespace) -> dict:
+    from simcore.bench import time_quasistatic
+
+    b = _bearing(args)
+    if args.repeat < 1:
+        raise InputError(f"--repeat: must be >= 1 (got {args.repeat})")
+    return time_quasistatic(b, args.speed_rpm, args.axial_load_n, args.radial_load_n,
+                            repeat=args.repeat, race_control=args.race_control,
+                            method=args.method)
+
+
+def _print_human(command: str, result: dict) -> None:
+    if command == "quasistatic":
+        ring = result["inner_ring"]
+        print(f"{result['bearing']}: {result['speed_rpm']:g} rpm, "
+              f"Fa = {result['axial_load_n']:g} N, Fr = {result['radial_load_n']:g} N, "
+              f"{result['race_control']}-race control")
+        print(f"inner ring: axial {ring['axial_displacement_m'] * 1e6:.3f} um, "
+              f"radial {ring['radial_displacement_m'] * 1e6:.3f} um")
+        print(f"{'ball':>4} {'psi deg':>8} {'a_i deg':>8} {'a_o deg':>8} {'Q_i N':>9} "
+              f"{'Q_o N':>9} {'beta deg':>8}")
+        for ball in result["balls"]:
+            print(f"{ball['ball']:>4} {ball['azimuth_deg']:8.1f} {ball['alpha_inner_deg']:8.3f} "
+                  f"{ball['alpha_outer_deg']:8.3f} {ball['load_inner_n']:9.2f} "
+                  f"{ball['load_outer_n']:9.2f} {ball['attitude_angle_deg']:8.3f}")
+        return
+    width = max(len(k) for k in result)
+    for key, value in result.items():
+        text = f"{value:.6g}" if isinstance(value, float) else str(value)
+        print(f"{key:<{width}}  {text}")
+
+
+_COMMANDS = {
+    "contact": _cmd_contact,
+    "frequencies": _cmd_frequencies,
+    "quasistatic": _cmd_quasistatic,
+    "bench-quasistatic": _cmd_bench_quasistatic,
+}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI; returns the exit code (0, or 2 on bad input)."""
+    try:
+        args = build_parser().parse_args(argv)
+        result = _COMMANDS[args.command](args)
+    except InputError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    if args.json:
+        print(json.dumps(result))
+    else:
+        _print_human(args.command, result)
+    return 0

@@ -1,0 +1,89 @@
+"""The simcore command line: JSON keys other tools rely on, and one-line errors with exit 2."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from simcore.bearing import PRESET_DIR
+from simcore.cli import main
+
+
+def run_json(capsys, *argv) -> dict:
+    assert main([*argv, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_contact_keys(capsys):
+    out = run_json(capsys, "contact", "--bearing", "niu2017", "--race", "inner", "--load-n", "180")
+    for key in ("a_m", "b_m", "delta_m", "load_deflection_constant", "pmax_pa", "ellipticity"):
+        assert key in out
+    assert out["load_n"] * 1.0 == pytest.approx(out["load_deflection_constant"]
+                                                * out["delta_m"] ** 1.5, rel=1e-12)
+    exact = run_json(capsys, "contact", "--bearing", "niu2017", "--race", "inner", "--load-n",
+                     "180", "--method", "exact")
+    assert exact["ellipticity"] < out["ellipticity"]
+
+
+def test_frequencies_keys_and_contact_angle(capsys):
+    out = run_json(capsys, "frequencies", "--bearing", "cwru_6205_de", "--speed-rpm", "1797")
+    assert set(out) >= {"shaft_hz", "ftf_hz", "bsf_hz", "bpfo_hz", "bpfi_hz"}
+    assert out["bpfi_hz"] / out["shaft_hz"] == pytest.approx(5.4152, abs=1e-4)
+    angled = run_json(capsys, "frequencies", "--bearing", "cwru_6205_de", "--speed-rpm", "1797",
+                      "--contact-angle-deg", "15")
+    assert angled["bpfo_hz"] > out["bpfo_hz"]  # γ = D cos α/d_m falls as α rises
+
+
+def test_quasistatic_keys(capsys):
+    out = run_json(capsys, "quasistatic", "--bearing", "niu2017", "--speed-rpm", "5000",
+                   "--axial-load-n", "1000", "--radial-load-n", "2000")
+    assert len(out["balls"]) == 14
+    for ball in out["balls"]:
+        assert set(ball) >= {"azimuth_deg", "alpha_inner_deg", "alpha_outer_deg", "load_inner_n",
+                             "load_outer_n"}
+    loads = {round(b["azimuth_deg"]): b["load_inner_n"] for b in out["balls"]}
+    assert loads[180] == max(loads.values()) and loads[360] == min(loads.values())
+    assert out["inner_ring"]["radial_displacement_m"] > 0
+    assert out["inner_ring"]["axial_displacement_m"] > 0
+
+
+BAD_ARGS = [
+    ["contact", "--bearing", "niu2017", "--race", "inner", "--load-n", "-5"],
+    ["contact", "--bearing", "nope", "--race", "inner", "--load-n", "5"],
+    ["frequencies", "--bearing", "niu2017", "--speed-rpm", "fast"],
+    ["frequencies", "--bearing", "niu2017", "--speed-rpm", "inf"],
+    ["quasistatic", "--bearing", "niu2017", "--speed-rpm", "100", "--axial-load-n", "-1",
+     "--radial-load-n", "0"],
+    ["contact", "--bearing", "niu2017", "--race", "cage", "--load-n", "5"],
+    ["frequencies", "--bearing", "niu2017", "--speed-rpm", "100", "--contact-angle-deg", "80"],
+    ["unknown-command"],
+]
+
+
+@pytest.mark.parametrize("argv", BAD_ARGS, ids=lambda a: " ".join(a)[:40])
+def test_bad_arguments_one_line_exit_2(capsys, argv):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("error:")
+    assert "Traceback" not in err
+
+
+@pytest.mark.parametrize("edit,key", [
+    (lambda t: t.replace("balls = 14", "balls = 0"), "geometry.balls"),
+    (lambda t: t.replace("ball_diameter_m = 0.0127", "ball_diameter_m = 0.09"),
+     "geometry.ball_diameter_m"),
+    (lambda t: t.replace("[cage]", "[cage]\ncolour = 'red'"), "cage.colour"),
+])
+def test_bad_bearing_file_in_a_subprocess(tmp_path, edit, key):
+    """The real entry point: one stderr line naming the key, exit 2, nothing on stdout."""
+    path = tmp_path / "bad.toml"
+    path.write_text(edit((PRESET_DIR / "niu2017.toml").read_text()))
+    proc = subprocess.run([sys.executable, "-m", "simcore", "frequencies", "--bearing", str(path),
+                           "--speed-rpm", "1000"], capture_output=True, text=True, check=False)
+    assert proc.returncode == 2
+    assert proc.stdout == ""
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and key in lines[0]
