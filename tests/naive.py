@@ -1,0 +1,76 @@
+"""Slow, obviously correct NumPy twins of the numba kernels (STUMPY's tests/naive.py pattern).
+
+Each function restates the geometry with whole vectors and plain loops, without the kernels'
+component-wise shortcuts, so that a mistake in one is unlikely to be repeated in the other.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from simcore.hertz import Curvature, race_curvature, solve_contact
+
+
+def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin, groove_axial,
+                 groove_radius, f, d, dm, race, stiffness, damping, compliance, n_strips,
+                 mu_max, u_sat):
+    """Twin of simcore.kernels.race_contact with the paper's traction law (Eq. 18)."""
+    e_x = np.array([1.0, 0.0, 0.0])
+    rel = ball_pos - race_pos
+    radial = rel - rel.dot(e_x) * e_x
+    e_r = radial / np.linalg.norm(radial)
+    centre = race_pos + groove_axial * e_x + groove_radius * e_r
+    to_ball = ball_pos - centre
+    dist = np.linalg.norm(to_ball)
+    delta = dist - (f - 0.5) * d
+    if delta <= 0:
+        return None
+    z_k = to_ball / dist
+    y_k = np.cross(e_x, e_r)
+    x_k = np.cross(y_k, z_k)
+    sign = 1.0 if race == "outer" else -1.0
+    alpha = math.atan2(sign * z_k.dot(e_x), sign * z_k.dot(e_r))
+    rate = (ball_vel - race_vel).dot(z_k)
+    load = max(stiffness * delta**1.5 * (1 + damping * rate), 0.0)
+    normal = -load * z_k
+    curv = race_curvature(d, dm, f, alpha, race)
+    # Ellipse from simcore.hertz (the reference Hertz implementation, itself tested).
+    hz = solve_contact(load, Curvature(curv.curvature_sum_per_m, curv.curvature_difference,
+                                       curv.radius_rolling_m, curv.radius_transverse_m),
+                       compliance)
+    a = hz.a_m
+    r_def = 2 * f * d / (2 * f + 1)
+    arc_centre = ball_pos + (d / 2 - r_def) * z_k
+
+    def point(x):
+        phi = x / r_def
+        return arc_centre + r_def * (math.cos(phi) * z_k + math.sin(phi) * x_k)
+
+    def slip(x):
+        p = point(x)
+        v_ball = ball_vel + np.cross(ball_omega, p - ball_pos)
+        v_race = race_vel + np.cross(np.array([race_spin, 0.0, 0.0]), p - race_pos)
+        s = v_ball - v_race
+        return s.dot(x_k), s.dot(y_k)
+
+    ends = [slip(x) for x in (-a, 0.0, a)]
+    traction = np.zeros(3)
+    moment = np.zeros(3)
+    xis = [-1 + (2 * k + 1) / n_strips for k in range(n_strips)]
+    weights = np.array([1 - xi**2 for xi in xis])
+    weights /= weights.sum()
+    for xi, w in zip(xis, weights, strict=True):
+        sx, sy = slip(xi * a)
+        u = math.hypot(sx, sy)
+        mu = mu_max * min(u / u_sat, 1.0)
+        direction = (sx * x_k + sy * y_k) / u if u > 0 else np.zeros(3)
+        df = -mu * w * load * direction
+        traction += df
+        moment += np.cross(point(xi * a) - ball_pos, df)
+    return {
+        "force": normal + traction, "moment": moment, "delta": delta, "load": load,
+        "alpha": alpha, "a": a, "b": hz.b_m, "pmax": hz.pmax_pa,
+        "vx": [e[0] for e in ends], "vy": [e[1] for e in ends],
+    }
