@@ -1,0 +1,340 @@
+"""``manifest.json``: what a dataset is, how it was made, and what it holds.
+
+Keys (other tools rely on these names)::
+
+    schema_version          int, datagen.schema.SCHEMA_VERSION
+    generator               "bearingsim"
+    version                 the bearingsim package version that wrote the dataset
+    config                  the configuration as given
+    config_resolved         the configuration with every default filled in
+    config_hash             sha256 (hex) of canonical_json(config_resolved)
+    class_map               {"label": {label: int}, "fault_type": {fault_type: int}}
+    counts                  records and runs per label, fault type and split (RecordCounter)
+    bearing                 dataclasses.asdict of the bearing whose faults are labelled
+    kinematic_multipliers   {"ftf", "bsf", "bpfo", "bpfi"} per shaft Hz of that bearing
+    channel_bearings        optional: {channel: {"bearing": name or null,
+                                                 "kinematic_multipliers": {...} or null}}
+    bearings                optional: {bearing name: asdict} of every bearing named above
+    shards                  [{"file": "records/part-…", "rows": int, "bytes": int,
+                              "sha256": hex}, ...] in index order
+    failures                number of rows in failures.parquet (0: the file is absent)
+    …                       any extra keys the writer adds (e.g. "cwru" for the importer)
+
+:func:`atomic_write` (temporary file in the same directory, flush, fsync, ``os.replace``, fsync
+of the directory) is shared with the shard writer.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import os
+import uuid
+from collections import Counter
+from collections.abc import Callable, Iterable, Mapping
+from pathlib import Path
+from typing import IO, Any
+
+import pyarrow as pa
+
+from datagen.schema import (
+    FAULT_TYPES,
+    GENERATOR,
+    SCHEMA_VERSION,
+    SPLITS,
+    label_sort_key,
+    package_version,
+)
+from simcore.bearing import Bearing
+from simcore.errors import InputError
+from simcore.kinematics import frequency_multipliers
+
+MANIFEST_NAME = "manifest.json"
+REQUIRED_KEYS = ("schema_version", "generator", "version", "config", "config_resolved",
+                 "config_hash", "class_map", "counts", "bearing", "kinematic_multipliers",
+                 "shards")
+
+
+# --------------------------------------------------------------------------------------------
+# Atomic files
+# --------------------------------------------------------------------------------------------
+def _fsync_dir(directory: Path) -> None:
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:  # pragma: no cover - platforms without directory fds
+        return
+    try:
+        os.fsync(fd)
+    except OSError:  # pragma: no cover
+        pass
+    finally:
+        os.close(fd)
+
+
+def temp_path_for(path: Path) -> Path:
+    """A unique hidden temporary name beside ``path``: ``.NAME.tmp-PID-HEX``.
+
+    Hidden names are ignored by :func:`datagen.shards.list_complete_shards` and by pyarrow's
+    dataset discovery, so a temporary file is never taken for data.
+    """
+    return path.with_name(f".{path.name}.tmp-{os.getpid()}-{uuid.uuid4().hex[:12]}")
+
+
+def atomic_write(path: str | os.PathLike, write: Callable[[IO[bytes]], None]) -> str:
+    """Write a file so that it appears complete or not at all.
+
+    ``write(fh)`` fills an open binary file at a temporary name in the same directory; the file
+    is flushed and fsynced, hashed, then ``os.replace``-d onto ``path`` and the directory is
+    fsynced. On any error the temporary file is removed and ``path`` is left as it was.
+
+    Returns
+    -------
+    str
+        sha256 (hex) of the file's bytes.
+    """
+    path = Path(path)
+    tmp = temp_path_for(path)
+    try:
+        with open(tmp, "xb") as fh:
+            write(fh)
+            fh.flush()
+            os.fsync(fh.fileno())
+        digest = sha256_file(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    _fsync_dir(path.parent)
+    return digest
+
+
+def sha256_file(path: str | os.PathLike) -> str:
+    """sha256 (hex) of a file's bytes."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+# --------------------------------------------------------------------------------------------
+# Hashing
+# --------------------------------------------------------------------------------------------
+def canonical_json(obj: Any) -> str:
+    """Canonical JSON: sorted keys, no whitespace, UTF-8 text, no NaN/Infinity.
+
+    Tuples become lists; ints and floats keep Python's exact ``repr``. Equal configurations
+    therefore give equal strings, whatever their key order.
+
+    Raises
+    ------
+    InputError
+        For values JSON cannot hold (NaN, infinities, sets, objects).
+    """
+    try:
+        return json.dumps(obj, sort_keys=True, separators=(",", ":"), ensure_ascii=False,
+                          allow_nan=False)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"config: not representable as canonical JSON ({exc})") from None
+
+
+def config_hash(config_resolved: Any) -> str:
+    """sha256 (hex) of ``canonical_json(config_resolved)`` encoded as UTF-8."""
+    return hashlib.sha256(canonical_json(config_resolved).encode("utf-8")).hexdigest()
+
+
+# --------------------------------------------------------------------------------------------
+# Counts and bearings
+# --------------------------------------------------------------------------------------------
+class RecordCounter:
+    """Accumulates the manifest's ``counts`` from record tables (e.g. one per shard).
+
+    ``to_dict()`` gives ``records``, ``runs``, and per-class counts of records: ``label``,
+    ``fault_type``, ``split``, ``split_label`` ({split: {label: n}}), ``split_fault_type``, plus
+    ``runs_per_split``.
+    """
+
+    def __init__(self) -> None:
+        self.label: Counter[str] = Counter()
+        self.fault_type: Counter[str] = Counter()
+        self.split: Counter[str] = Counter()
+        self.split_label: Counter[tuple[str, str]] = Counter()
+        self.split_fault_type: Counter[tuple[str, str]] = Counter()
+        self.run_split: dict[str, str] = {}
+        self.records = 0
+
+    def add(self, table: pa.Table) -> None:
+        """Count the rows of a table with (at least) label, fault_type, split, run_id."""
+        labels = table.column("label").to_pylist()
+        fts = table.column("fault_type").to_pylist()
+        splits = table.column("split").to_pylist()
+        runs = table.column("run_id").to_pylist()
+        self.records += table.num_rows
+        self.label.update(labels)
+        self.fault_type.update(fts)
+        self.split.update(splits)
+        self.split_label.update(zip(splits, labels, strict=True))
+        self.split_fault_type.update(zip(splits, fts, strict=True))
+        for run, split in zip(runs, splits, strict=True):
+            self.run_split.setdefault(run, split)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``counts`` object, with keys in canonical order."""
+        labels = sorted(self.label, key=label_sort_key)
+        splits = [s for s in SPLITS if self.split[s]]
+        runs = Counter(self.run_split.values())
+        return {
+            "records": self.records,
+            "runs": len(self.run_split),
+            "label": {lab: self.label[lab] for lab in labels},
+            "fault_type": {ft: self.fault_type[ft] for ft in FAULT_TYPES if self.fault_type[ft]},
+            "split": {s: self.split[s] for s in splits},
+            "split_label": {s: {lab: self.split_label[s, lab] for lab in labels
+                                if self.split_label[s, lab]} for s in splits},
+            "split_fault_type": {s: {ft: self.split_fault_type[s, ft] for ft in FAULT_TYPES
+                                     if self.split_fault_type[s, ft]} for s in splits},
+            "runs_per_split": {s: runs[s] for s in SPLITS if runs[s]},
+        }
+
+
+def bearing_dict(bearing: Bearing) -> dict[str, Any]:
+    """The bearing's fields as a plain dict (``dataclasses.asdict``)."""
+    return dataclasses.asdict(bearing)
+
+
+def multipliers_dict(bearing: Bearing) -> dict[str, float]:
+    """``{"ftf", "bsf", "bpfo", "bpfi"}`` per shaft Hz (simcore.kinematics), free contact angle."""
+    return frequency_multipliers(bearing).as_dict()
+
+
+# --------------------------------------------------------------------------------------------
+# Manifest
+# --------------------------------------------------------------------------------------------
+def build_manifest(*, config: Mapping[str, Any], config_resolved: Mapping[str, Any],
+                   class_map: Mapping[str, Any], counts: Mapping[str, Any], bearing: Bearing,
+                   shards: Iterable[Mapping[str, Any]],
+                   channel_bearings: Mapping[str, Bearing | None] | None = None,
+                   failures: int = 0, extra: Mapping[str, Any] | None = None
+                   ) -> dict[str, Any]:
+    """Assemble a manifest dict (see the module docstring for the keys).
+
+    Parameters
+    ----------
+    config, config_resolved : mapping
+        The configuration as given and fully resolved; ``config_hash`` is computed from the
+        latter.
+    class_map : mapping
+        :func:`datagen.schema.class_map` of the dataset's labels.
+    counts : mapping
+        :meth:`RecordCounter.to_dict`.
+    bearing : Bearing
+        The bearing whose faults are labelled (for CWRU: the drive-end 6205).
+    shards : iterable of mapping
+        The dicts returned by :func:`datagen.shards.write_shard`, in index order.
+    channel_bearings : mapping, optional
+        ``{channel: Bearing or None}`` when channels sit at different bearings (CWRU: DE at the
+        6205, FE at the 6203, BA on the base plate at neither).
+    failures : int
+        Rows in ``failures.parquet``.
+    extra : mapping, optional
+        Additional top-level keys (must not collide with the standard ones).
+    """
+    manifest: dict[str, Any] = {
+        "schema_version": SCHEMA_VERSION,
+        "generator": GENERATOR,
+        "version": package_version(),
+        "config": dict(config),
+        "config_resolved": dict(config_resolved),
+        "config_hash": config_hash(dict(config_resolved)),
+        "class_map": dict(class_map),
+        "counts": dict(counts),
+        "bearing": bearing_dict(bearing),
+        "kinematic_multipliers": multipliers_dict(bearing),
+    }
+    if channel_bearings is not None:
+        manifest["channel_bearings"] = {
+            ch: {"bearing": None if b is None else b.name,
+                 "kinematic_multipliers": None if b is None else multipliers_dict(b)}
+            for ch, b in channel_bearings.items()}
+        named = {b.name: b for b in channel_bearings.values() if b is not None}
+        named.setdefault(bearing.name, bearing)
+        manifest["bearings"] = {name: bearing_dict(b) for name, b in sorted(named.items())}
+    manifest["shards"] = [dict(s) for s in shards]
+    manifest["failures"] = int(failures)
+    for key, value in (extra or {}).items():
+        if key in manifest:
+            raise InputError(f"manifest: extra key {key!r} collides with a standard key")
+        manifest[key] = value
+    return manifest
+
+
+def _check_manifest(manifest: Any, origin: str) -> dict[str, Any]:
+    if not isinstance(manifest, dict):
+        raise InputError(f"{origin}: must be a JSON object")
+    for key in REQUIRED_KEYS:
+        if key not in manifest:
+            raise InputError(f"{origin}: missing key {key!r}")
+    version = manifest["schema_version"]
+    if isinstance(version, bool) or not isinstance(version, int):
+        raise InputError(f"{origin}: schema_version must be an integer (got {version!r})")
+    if version > SCHEMA_VERSION:
+        raise InputError(f"{origin}: schema_version {version} is newer than this bearingsim "
+                         f"supports ({SCHEMA_VERSION})")
+    if manifest["generator"] != GENERATOR:
+        raise InputError(f"{origin}: generator must be {GENERATOR!r} "
+                         f"(got {manifest['generator']!r})")
+    shards = manifest["shards"]
+    if not isinstance(shards, list) or not all(
+            isinstance(s, dict) and {"file", "rows", "sha256"} <= set(s) for s in shards):
+        raise InputError(f"{origin}: shards must be a list of {{file, rows, sha256}} objects")
+    return manifest
+
+
+def write_manifest(directory: str | os.PathLike, manifest: Mapping[str, Any]) -> Path:
+    """Write ``DIRECTORY/manifest.json`` atomically (indented JSON, strict: no NaN).
+
+    Returns
+    -------
+    Path
+        The manifest's path.
+    """
+    directory = Path(directory)
+    manifest = _check_manifest(dict(manifest), MANIFEST_NAME)
+    try:
+        text = json.dumps(manifest, indent=2, ensure_ascii=False, allow_nan=False) + "\n"
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{MANIFEST_NAME}: not representable as strict JSON ({exc})") from None
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / MANIFEST_NAME
+    atomic_write(path, lambda fh: fh.write(text.encode("utf-8")))
+    return path
+
+
+def read_manifest(directory: str | os.PathLike) -> dict[str, Any]:
+    """Read and check ``DIRECTORY/manifest.json``.
+
+    Raises
+    ------
+    InputError
+        Missing or unreadable file, invalid JSON, a missing key, a newer schema version.
+    """
+    path = Path(directory) / MANIFEST_NAME
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such file (not a bearingsim dataset?)") from None
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read: {exc.strerror}") from None
+    try:
+        manifest = json.loads(text, parse_constant=_reject_constant)
+    except ValueError as exc:
+        raise InputError(f"{path}: not valid JSON ({exc})") from None
+    return _check_manifest(manifest, str(path))
+
+
+def _reject_constant(name: str) -> float:
+    if name in ("NaN", "Infinity", "-Infinity"):
+        raise ValueError(f"non-standard JSON constant {name}")
+    return math.nan  # pragma: no cover - json only passes the three names above

@@ -1,0 +1,693 @@
+"""The dataset's column schema, label helpers and split assignment.
+
+A bearingsim dataset holds one row per record (one channel of one recording or simulation run).
+:data:`RECORD_SCHEMA` is the pyarrow schema of those rows; the column names are part of the
+project's interface and must not change (bump :data:`SCHEMA_VERSION` if they ever do).
+
+Columns
+-------
+identity
+    ``record_id`` (string, unique and deterministic: for simulated data from the config hash and
+    the record index, for CWRU ``cwru-<file number>-<channel>``), ``run_id`` (string: one physical
+    recording or simulation run; all channels of a CWRU ``.mat`` file share it), ``split``
+    (``train`` | ``val`` | ``test``, assigned per run by :func:`assign_splits`).
+labels
+    ``label`` (CWRU style: ``Normal``, ``IR007``, ``B014``, ``OR021@6``; see :func:`make_label`),
+    ``fault_type`` (``normal`` | ``inner`` | ``outer`` | ``ball``).
+defect
+    ``defect_diameter_m`` (float64, 0 for normal), ``defect_orientation`` (string: a JSON object,
+    ``{"clock": 6}`` for a CWRU outer-race fault at 6 o'clock, ``{}`` where unknown).
+operating point
+    ``speed_rpm`` (float64, > 0), ``axial_load_n``, ``radial_load_n``, ``contact_angle_deg``
+    (float64, NaN where unknown, as for CWRU), ``load_hp`` (float64: CWRU motor load in hp, NaN
+    for simulated data).
+sampling
+    ``fs_hz`` (float64, > 0), ``channel`` (string: ``DE``, ``FE``, ``BA`` for CWRU,
+    e.g. ``housing_z_accel`` for simulated data), ``signal`` (``list<float32>``, finite).
+ground truth
+    ``strikes_inner``, ``strikes_outer`` (int32: number of defect strikes on each race in the
+    record; -1 = unknown, as for real data).
+provenance
+    ``seed`` (int64, -1 for real data), ``generator_version`` (string), ``source``
+    (``simulated`` | ``cwru``), ``source_file`` (string, e.g. ``105.mat``; may be empty).
+
+:func:`to_record_table` turns rows (a list of dicts, a pyarrow Table or a pandas DataFrame) into a
+table with exactly this schema and validates every value; the shard writer calls it before it
+writes anything.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from importlib import metadata
+from typing import Any, NamedTuple
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.compute as pc
+
+from simcore.errors import InputError
+
+#: Version of the on-disk format (columns, manifest keys). Bump it on any incompatible change.
+SCHEMA_VERSION = 1
+#: The ``generator`` field of every manifest.
+GENERATOR = "bearingsim"
+
+FAULT_TYPES = ("normal", "inner", "outer", "ball")
+SPLITS = ("train", "val", "test")
+SOURCES = ("simulated", "cwru")
+#: Default split fractions of :func:`assign_splits`.
+DEFAULT_SPLIT_FRACTIONS = {"train": 0.7, "val": 0.15, "test": 0.15}
+
+INCH_M = 0.0254
+_LABEL_PREFIX = {"inner": "IR", "outer": "OR", "ball": "B"}
+_PREFIX_FAULT = {v: k for k, v in _LABEL_PREFIX.items()}
+_FAULT_ALIASES = {"inner_race": "inner", "outer_race": "outer", "none": "normal"}
+
+_METADATA = {b"bearingsim.schema_version": str(SCHEMA_VERSION).encode()}
+
+#: The record columns, in order. Every field is required (non-nullable).
+RECORD_SCHEMA = pa.schema(
+    [
+        # identity
+        pa.field("record_id", pa.string(), nullable=False),
+        pa.field("run_id", pa.string(), nullable=False),
+        pa.field("split", pa.string(), nullable=False),
+        # labels
+        pa.field("label", pa.string(), nullable=False),
+        pa.field("fault_type", pa.string(), nullable=False),
+        # defect
+        pa.field("defect_diameter_m", pa.float64(), nullable=False),
+        pa.field("defect_orientation", pa.string(), nullable=False),
+        # operating point
+        pa.field("speed_rpm", pa.float64(), nullable=False),
+        pa.field("axial_load_n", pa.float64(), nullable=False),
+        pa.field("radial_load_n", pa.float64(), nullable=False),
+        pa.field("contact_angle_deg", pa.float64(), nullable=False),
+        pa.field("load_hp", pa.float64(), nullable=False),
+        # sampling
+        pa.field("fs_hz", pa.float64(), nullable=False),
+        pa.field("channel", pa.string(), nullable=False),
+        pa.field("signal", pa.list_(pa.float32()), nullable=False),
+        # ground truth
+        pa.field("strikes_inner", pa.int32(), nullable=False),
+        pa.field("strikes_outer", pa.int32(), nullable=False),
+        # provenance
+        pa.field("seed", pa.int64(), nullable=False),
+        pa.field("generator_version", pa.string(), nullable=False),
+        pa.field("source", pa.string(), nullable=False),
+        pa.field("source_file", pa.string(), nullable=False),
+    ],
+    metadata=_METADATA,
+)
+RECORD_COLUMNS = tuple(RECORD_SCHEMA.names)
+
+#: Columns of ``failures.parquet``: one row per record (or run) that could not be produced.
+FAILURE_SCHEMA = pa.schema(
+    [
+        pa.field("record_id", pa.string(), nullable=False),
+        pa.field("run_id", pa.string(), nullable=False),
+        pa.field("seed", pa.int64(), nullable=False),
+        pa.field("source", pa.string(), nullable=False),
+        pa.field("source_file", pa.string(), nullable=False),
+        pa.field("error_type", pa.string(), nullable=False),     # e.g. "FloatingPointError"
+        pa.field("error_message", pa.string(), nullable=False),  # the cause, one line
+        pa.field("traceback", pa.string(), nullable=False),      # may be empty
+        pa.field("params_json", pa.string(), nullable=False),    # JSON object of the inputs
+    ],
+    metadata=_METADATA,
+)
+#: Values used by :func:`to_failure_table` for failure columns a row leaves out.
+FAILURE_DEFAULTS = {"run_id": "", "seed": -1, "source": "simulated", "source_file": "",
+                    "traceback": "", "params_json": "{}"}
+
+
+def package_version() -> str:
+    """The installed bearingsim version (``importlib.metadata``), or ``0+unknown``."""
+    try:
+        return metadata.version("bearingsim")
+    except metadata.PackageNotFoundError:  # pragma: no cover - running from a bare checkout
+        return "0+unknown"
+
+
+# --------------------------------------------------------------------------------------------
+# Labels
+# --------------------------------------------------------------------------------------------
+class LabelInfo(NamedTuple):
+    """A parsed label (see :func:`parse_label`).
+
+    Attributes
+    ----------
+    fault_type : str
+        ``normal``, ``inner``, ``outer`` or ``ball``.
+    diameter_thou : int
+        Defect diameter in thousandths of an inch (0 for normal).
+    diameter_in, diameter_m : float
+        The same diameter in inches and metres.
+    clock : int or None
+        Outer-race clock position (1-12), or None when the label gives none.
+    """
+
+    fault_type: str
+    diameter_thou: int
+    diameter_in: float
+    diameter_m: float
+    clock: int | None
+
+
+def normalize_fault_type(fault_type: str) -> str:
+    """Canonical fault type: ``inner_race`` → ``inner``, ``outer_race`` → ``outer``.
+
+    Raises
+    ------
+    InputError
+        If the name is not a known fault type.
+    """
+    name = str(fault_type).strip().lower()
+    name = _FAULT_ALIASES.get(name, name)
+    if name not in FAULT_TYPES:
+        raise InputError(f"fault_type: must be one of {', '.join(FAULT_TYPES)} "
+                         f"(got {fault_type!r})")
+    return name
+
+
+def _check_clock(clock: Any) -> int:
+    if isinstance(clock, bool) or not isinstance(clock, int | np.integer):
+        raise InputError(f"clock: must be an integer 1-12 (got {clock!r})")
+    if not 1 <= int(clock) <= 12:
+        raise InputError(f"clock: must be 1-12 (got {clock!r})")
+    return int(clock)
+
+
+def make_label(fault_type: str, diameter_in_or_m: float, clock: int | None = None, *,
+               unit: str = "auto") -> str:
+    """CWRU-style label of a fault: ``Normal``, ``IR007``, ``B021``, ``OR014@6``.
+
+    Parameters
+    ----------
+    fault_type : str
+        ``normal``, ``inner``, ``outer``, ``ball`` (or the CWRU table's ``inner_race``,
+        ``outer_race``).
+    diameter_in_or_m : float
+        Defect diameter, in inches or metres (see ``unit``); ignored for ``normal``. It is written
+        in thousandths of an inch, rounded half up, zero-padded to 3 digits.
+    clock : int, optional
+        Outer-race clock position 1-12 (appended as ``@6``); only for ``outer``.
+    unit : {"auto", "in", "m"}
+        Unit of the diameter. ``auto`` reads values >= 0.005 as inches (CWRU sizes are
+        0.007-0.028 in) and smaller values as metres (defects below 5 mm). Pass the unit
+        explicitly when a value may fall outside those ranges.
+
+    Raises
+    ------
+    InputError
+        Unknown fault type, a clock on a non-outer fault, a bad clock, or a fault diameter that is
+        not positive or rounds to zero thousandths.
+    """
+    ft = normalize_fault_type(fault_type)
+    if ft == "normal":
+        if clock is not None:
+            raise InputError("clock: only outer-race faults have a clock position")
+        return "Normal"
+    if unit not in ("auto", "in", "m"):
+        raise InputError(f"unit: must be 'auto', 'in' or 'm' (got {unit!r})")
+    d = float(diameter_in_or_m)
+    if not math.isfinite(d) or d <= 0.0:
+        raise InputError(f"diameter: a {ft} fault needs a positive diameter (got {d!r})")
+    if unit == "m" or (unit == "auto" and d < 0.005):
+        d /= INCH_M
+    thou = int(math.floor(d * 1000.0 + 0.5 + 1e-9))
+    if thou <= 0:
+        raise InputError(f"diameter: {d!r} in rounds to 0 thousandths of an inch")
+    label = f"{_LABEL_PREFIX[ft]}{thou:03d}"
+    if clock is not None:
+        if ft != "outer":
+            raise InputError("clock: only outer-race faults have a clock position")
+        label += f"@{_check_clock(clock)}"
+    return label
+
+
+def parse_label(label: str) -> LabelInfo:
+    """Inverse of :func:`make_label`: ``"OR021@6"`` → ``LabelInfo("outer", 21, 0.021, ..., 6)``.
+
+    Raises
+    ------
+    InputError
+        If the label is not of the form ``Normal``, ``IR###``, ``B###``, ``OR###`` or
+        ``OR###@H`` (H = 1-12).
+    """
+    if not isinstance(label, str):
+        raise InputError(f"label: must be a string (got {label!r})")
+    if label == "Normal":
+        return LabelInfo("normal", 0, 0.0, 0.0, None)
+    body, _, clock_text = label.partition("@")
+    prefix = body[:2] if body[:2] in _PREFIX_FAULT else body[:1]
+    digits = body[len(prefix):]
+    if (prefix not in _PREFIX_FAULT or len(digits) < 3 or not digits.isascii()
+            or not digits.isdigit() or int(digits) == 0):
+        raise InputError(f"label: not a CWRU-style label (got {label!r}; expected Normal, "
+                         "IR007, B014, OR021 or OR021@6)")
+    ft = _PREFIX_FAULT[prefix]
+    clock = None
+    if "@" in label:
+        if ft != "outer" or not clock_text.isascii() or not clock_text.isdigit():
+            raise InputError(f"label: only outer-race labels take @clock (got {label!r})")
+        clock = int(clock_text)
+        if not 1 <= clock <= 12 or clock_text != str(clock):
+            raise InputError(f"label: clock must be 1-12 (got {label!r})")
+    thou = int(digits)
+    if digits != f"{thou:03d}":
+        raise InputError(f"label: diameter must be written with 3 digits or more, without "
+                         f"extra leading zeros (got {label!r})")
+    return LabelInfo(ft, thou, thou / 1000.0, thou / 1000.0 * INCH_M, clock)
+
+
+def orientation_json(clock: int | None = None, **fields: Any) -> str:
+    """The ``defect_orientation`` string: ``orientation_json(6)`` → ``'{"clock": 6}'``.
+
+    Keys are sorted, so equal orientations give equal strings; no arguments give ``'{}'``.
+    """
+    data = dict(fields)
+    if clock is not None:
+        data["clock"] = _check_clock(clock)
+    return json.dumps(data, sort_keys=True, allow_nan=False)
+
+
+def label_sort_key(label: str) -> tuple:
+    """Canonical order of labels: Normal, then IR, OR, B by diameter, then clock."""
+    info = parse_label(label)
+    return (FAULT_TYPES.index(info.fault_type), info.diameter_thou,
+            -1 if info.clock is None else info.clock)
+
+
+def class_map(labels: Iterable[str]) -> dict[str, dict[str, int]]:
+    """The manifest's ``class_map``: integer ids of the labels and of the fault types.
+
+    ``label`` numbers the distinct labels given, in :func:`label_sort_key` order;
+    ``fault_type`` always maps all four types (``normal`` 0, ``inner`` 1, ``outer`` 2,
+    ``ball`` 3), so fault-type ids agree across datasets.
+    """
+    ordered = sorted(set(labels), key=label_sort_key)
+    return {"label": {lab: i for i, lab in enumerate(ordered)},
+            "fault_type": {ft: i for i, ft in enumerate(FAULT_TYPES)}}
+
+
+# --------------------------------------------------------------------------------------------
+# Splits
+# --------------------------------------------------------------------------------------------
+def _check_fractions(fractions: Mapping[str, float] | None) -> dict[str, float]:
+    if fractions is None:
+        fractions = DEFAULT_SPLIT_FRACTIONS
+    if not isinstance(fractions, Mapping):
+        raise InputError(f"fractions: must be a mapping of {', '.join(SPLITS)} to fractions")
+    unknown = sorted(set(fractions) - set(SPLITS))
+    if unknown:
+        raise InputError(f"fractions: unknown split {unknown[0]!r} (legal: {', '.join(SPLITS)})")
+    out = {}
+    for name in SPLITS:
+        value = fractions.get(name, 0.0)
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise InputError(f"fractions.{name}: must be a number (got {value!r})")
+        if not math.isfinite(value) or value < 0.0:
+            raise InputError(f"fractions.{name}: must be finite and >= 0 (got {value!r})")
+        out[name] = float(value)
+    total = sum(out.values())
+    if abs(total - 1.0) > 1e-6:
+        raise InputError(f"fractions: must sum to 1 (got {total:g})")
+    return out
+
+
+def _check_seed(seed: Any) -> int:
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        raise InputError(f"seed: must be an integer (got {seed!r})")
+    return int(seed)
+
+
+def run_hash_unit(run_id: str, seed: int) -> float:
+    """The run's position u in [0, 1): top 53 bits of sha256(``"{seed}\\0{run_id}"``) / 2^53."""
+    digest = hashlib.sha256(f"{_check_seed(seed)}\0{run_id}".encode()).digest()
+    return (int.from_bytes(digest[:8], "big") >> 11) / float(1 << 53)
+
+
+def split_for_run(run_id: str, fractions: Mapping[str, float] | None = None,
+                  seed: int = 0) -> str:
+    """The split of one run under the ``hash`` method of :func:`assign_splits`.
+
+    It depends on nothing but the run id, the fractions and the seed, so a generator can assign
+    splits while it streams runs.
+    """
+    frac = _check_fractions(fractions)
+    u = run_hash_unit(run_id, seed)
+    edge = 0.0
+    last = SPLITS[0]
+    for name in SPLITS:
+        if frac[name] <= 0.0:
+            continue
+        last = name
+        edge += frac[name]
+        if u < edge:
+            return name
+    return last  # u beyond the rounded total: the last split with a positive fraction
+
+
+def assign_splits(run_ids: Iterable[str], fractions: Mapping[str, float] | None = None,
+                  seed: int = 0, *, method: str = "hash") -> dict[str, str]:
+    """Assign whole runs to ``train``/``val``/``test``, deterministically.
+
+    Every distinct run id gets a position ``u = run_hash_unit(run_id, seed)`` in [0, 1): the top
+    53 bits of ``sha256(f"{seed}\\0{run_id}")`` divided by 2^53.
+
+    - ``method="hash"`` (default): the run goes to ``train`` if u < f_train, to ``val`` if
+      u < f_train + f_val, else to ``test``. A run's split depends only on its id and the seed:
+      it is unchanged when runs are added, removed or reordered. The observed fractions are
+      binomial: on n runs each is within about 3·sqrt(f(1-f)/n) of its target (±0.05 on 1000
+      runs).
+    - ``method="quota"``: runs are sorted by (u, run_id) and cut into consecutive blocks of
+      round(f·n) runs (largest-remainder rounding, ties to the earlier split), so the counts are
+      exact to one run even for small sets. Adding runs can move runs near block edges.
+
+    Both are independent of the input order, and never split a run: pass the run id of every
+    record (duplicates allowed) and look each record's split up in the result.
+
+    Parameters
+    ----------
+    run_ids : iterable of str
+        Run ids; duplicates are merged.
+    fractions : mapping, optional
+        ``{"train": ..., "val": ..., "test": ...}`` summing to 1 (missing keys count as 0);
+        default :data:`DEFAULT_SPLIT_FRACTIONS`.
+    seed : int
+        Split seed.
+    method : {"hash", "quota"}
+
+    Returns
+    -------
+    dict
+        ``{run_id: split}`` for every distinct run id.
+    """
+    frac = _check_fractions(fractions)
+    seed = _check_seed(seed)
+    unique = set()
+    for run_id in run_ids:
+        if not isinstance(run_id, str) or not run_id:
+            raise InputError(f"run_ids: every run id must be a non-empty string (got {run_id!r})")
+        unique.add(run_id)
+    if method == "hash":
+        return {r: split_for_run(r, frac, seed) for r in sorted(unique)}
+    if method != "quota":
+        raise InputError(f"method: must be 'hash' or 'quota' (got {method!r})")
+    ordered = sorted(unique, key=lambda r: (run_hash_unit(r, seed), r))
+    n = len(ordered)
+    exact = {name: frac[name] * n for name in SPLITS}
+    counts = {name: int(math.floor(exact[name])) for name in SPLITS}
+    by_remainder = sorted(SPLITS, key=lambda s: (-(exact[s] - counts[s]), SPLITS.index(s)))
+    for name in by_remainder[: n - sum(counts.values())]:
+        counts[name] += 1
+    out: dict[str, str] = {}
+    start = 0
+    for name in SPLITS:
+        for run_id in ordered[start:start + counts[name]]:
+            out[run_id] = name
+        start += counts[name]
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# Table conversion and validation
+# --------------------------------------------------------------------------------------------
+def _kind_ok(src: pa.DataType, dst: pa.DataType) -> bool:
+    """Whether a column of type ``src`` may be cast to the schema type ``dst`` without surprise."""
+    if src.equals(dst):
+        return True
+    if pa.types.is_string(dst):
+        return pa.types.is_string(src) or pa.types.is_large_string(src) or pa.types.is_null(src)
+    if pa.types.is_floating(dst):
+        return pa.types.is_floating(src) or pa.types.is_integer(src)
+    if pa.types.is_integer(dst):
+        return pa.types.is_integer(src)
+    if pa.types.is_list(dst):
+        if not (pa.types.is_list(src) or pa.types.is_large_list(src)
+                or pa.types.is_fixed_size_list(src)):
+            return False
+        v = src.value_type
+        return pa.types.is_floating(v) or pa.types.is_integer(v)
+    return False
+
+
+def _signal_array(values: list[Any]) -> pa.Array:
+    """Build the ``list<float32>`` signal column from per-row sequences (numpy arrays, lists)."""
+    parts = []
+    for i, v in enumerate(values):
+        if isinstance(v, str | bytes) or v is None:
+            raise InputError(f"records: column 'signal': row {i}: must be a numeric sequence (got "
+                             f"{type(v).__name__})")
+        arr = np.asarray(v)
+        if arr.ndim != 1 or arr.dtype.kind not in "fiu":
+            raise InputError(f"records: column 'signal': row {i}: must be a 1-D numeric array (got "
+                             f"dtype {arr.dtype}, shape {arr.shape})")
+        parts.append(arr.astype(np.float32, copy=False))
+    lengths = np.array([len(p) for p in parts], dtype=np.int64)
+    offsets = np.zeros(len(parts) + 1, dtype=np.int64)
+    np.cumsum(lengths, out=offsets[1:])
+    if offsets[-1] > np.iinfo(np.int32).max:
+        raise InputError("records: column 'signal': more than 2^31 samples in one table; write "
+                         "smaller shards")
+    flat = np.concatenate(parts) if parts else np.zeros(0, dtype=np.float32)
+    return pa.ListArray.from_arrays(pa.array(offsets.astype(np.int32)), pa.array(flat),
+                                    type=RECORD_SCHEMA.field("signal").type)
+
+
+def _check_scalars(field: pa.Field, values: list[Any], what: str) -> None:
+    """Reject values pyarrow would coerce silently (1.5 into int32, True into float64)."""
+    if pa.types.is_integer(field.type):
+        ok, kind = (lambda v: isinstance(v, int | np.integer) and not isinstance(v, bool)), \
+            "an integer"
+    elif pa.types.is_floating(field.type):
+        ok, kind = (lambda v: isinstance(v, int | float | np.integer | np.floating)
+                    and not isinstance(v, bool | np.bool_)), "a number"
+    else:
+        ok, kind = (lambda v: isinstance(v, str)), "a string"
+    bad = _first_bad(values, ok)
+    if bad:
+        raise InputError(f"{what}: column {field.name!r}: row {bad[0]}: must be {kind} "
+                         f"(got {type(bad[1]).__name__} {bad[1]!r})")
+
+
+def _to_table(data: Any, schema: pa.Schema, what: str,
+              defaults: Mapping[str, Any] | None = None) -> pa.Table:
+    """Rows / Table / DataFrame → a Table with exactly ``schema`` (names, order and types)."""
+    defaults = defaults or {}
+    names = schema.names
+    if isinstance(data, pa.RecordBatch):
+        data = pa.Table.from_batches([data])
+    if not isinstance(data, pa.Table) and hasattr(data, "columns") and hasattr(data, "iloc"):
+        data = pa.Table.from_pandas(data, preserve_index=False)  # a pandas DataFrame
+    if isinstance(data, pa.Table):
+        for key, value in defaults.items():
+            if key not in data.column_names:
+                data = data.append_column(key, pa.array([value] * data.num_rows,
+                                                        schema.field(key).type))
+        missing = [n for n in names if n not in data.column_names]
+        extra = [n for n in data.column_names if n not in names]
+        if missing:
+            raise InputError(f"{what}: missing column {missing[0]!r}")
+        if extra:
+            raise InputError(f"{what}: unknown column {extra[0]!r} (legal: {', '.join(names)})")
+        columns = []
+        for field in schema:
+            col = data.column(field.name)
+            if not _kind_ok(col.type, field.type):
+                raise InputError(f"{what}: column {field.name!r} must be {field.type} "
+                                 f"(got {col.type})")
+            try:
+                columns.append(col.cast(field.type))
+            except (pa.ArrowInvalid, pa.ArrowNotImplementedError) as exc:
+                raise InputError(f"{what}: column {field.name!r}: {exc}") from None
+        table = pa.Table.from_arrays(columns, schema=schema)
+    else:
+        if isinstance(data, Mapping) or isinstance(data, str | bytes):
+            raise InputError(f"{what}: expected a list of row dicts, a pyarrow Table or a "
+                             f"pandas DataFrame (got {type(data).__name__})")
+        rows = list(data)
+        for i, row in enumerate(rows):
+            if not isinstance(row, Mapping):
+                raise InputError(f"{what}: row {i} must be a dict (got {type(row).__name__})")
+            keys = set(row) | set(defaults)
+            missing = [n for n in names if n not in keys]
+            extra = sorted(k for k in row if k not in names)
+            if missing:
+                raise InputError(f"{what}: row {i}: missing column {missing[0]!r}")
+            if extra:
+                raise InputError(f"{what}: row {i}: unknown column {extra[0]!r} "
+                                 f"(legal: {', '.join(names)})")
+        arrays = []
+        for field in schema:
+            values = [row.get(field.name, defaults.get(field.name)) for row in rows]
+            if pa.types.is_list(field.type):
+                arrays.append(_signal_array(values))
+                continue
+            _check_scalars(field, values, what)
+            try:
+                arrays.append(pa.array(values, type=field.type))
+            except (pa.ArrowInvalid, pa.ArrowTypeError, TypeError, OverflowError) as exc:
+                raise InputError(f"{what}: column {field.name!r}: {exc}") from None
+        table = pa.Table.from_arrays(arrays, schema=schema)
+    for i, field in enumerate(schema):
+        col = table.column(field.name)
+        if col.null_count and pa.types.is_floating(field.type):
+            # pandas turns NaN into null on conversion; NaN is the schema's "unknown".
+            table = table.set_column(i, field, col.fill_null(math.nan))
+            continue
+        if col.null_count:
+            raise InputError(f"{what}: column {field.name!r} has {col.null_count} null value(s)")
+    return table
+
+
+def _first_bad(values: Sequence[Any], ok) -> tuple[int, Any] | None:
+    for i, v in enumerate(values):
+        if not ok(v):
+            return i, v
+    return None
+
+
+def validate_record_table(table: pa.Table) -> None:
+    """Check the values of a table that already has :data:`RECORD_SCHEMA`.
+
+    Raises
+    ------
+    InputError
+        Naming the column, the row and the value: duplicate ``record_id``; empty ids or channel;
+        ``split``/``fault_type``/``source`` outside their sets; a ``label`` that does not parse
+        or disagrees with ``fault_type``; a non-zero diameter for ``normal`` or a non-positive
+        one for a fault; ``defect_orientation`` that is not a JSON object; ``speed_rpm`` or
+        ``fs_hz`` not finite and > 0; negative loads or ``load_hp``; a contact angle outside
+        [0, 90); an empty or non-finite ``signal``; ``strikes_*`` or ``seed`` below -1.
+    """
+    what = "records"
+    if table.num_rows == 0:
+        return
+    col = {name: table.column(name).to_pylist() for name in RECORD_COLUMNS if name != "signal"}
+
+    def fail(name: str, bad: tuple[int, Any], rule: str) -> None:
+        raise InputError(f"{what}: column {name!r}: row {bad[0]}: {rule} (got {bad[1]!r})")
+
+    for name in ("record_id", "run_id", "channel"):
+        bad = _first_bad(col[name], lambda v: v != "")
+        if bad:
+            fail(name, bad, "must not be empty")
+    if len(set(col["record_id"])) != len(col["record_id"]):
+        seen: set[str] = set()
+        for i, rid in enumerate(col["record_id"]):
+            if rid in seen:
+                fail("record_id", (i, rid), "duplicate record id")
+            seen.add(rid)
+    for name, legal in (("split", SPLITS), ("fault_type", FAULT_TYPES), ("source", SOURCES)):
+        bad = _first_bad(col[name], lambda v, legal=legal: v in legal)
+        if bad:
+            fail(name, bad, f"must be one of {', '.join(legal)}")
+    for i, (label, ft, d) in enumerate(zip(col["label"], col["fault_type"],
+                                           col["defect_diameter_m"], strict=True)):
+        try:
+            info = parse_label(label)
+        except InputError as exc:
+            fail("label", (i, label), str(exc))
+        if info.fault_type != ft:
+            fail("label", (i, label), f"disagrees with fault_type {ft!r}")
+        if not math.isfinite(d) or (d != 0.0 if ft == "normal" else d <= 0.0):
+            rule = "must be 0 for normal" if ft == "normal" else "must be > 0 for a fault"
+            fail("defect_diameter_m", (i, d), rule)
+
+    def is_json_object(text: str) -> bool:
+        try:
+            return isinstance(json.loads(text), dict)
+        except ValueError:
+            return False
+
+    bad = _first_bad(col["defect_orientation"], is_json_object)
+    if bad:
+        fail("defect_orientation", bad, "must be a JSON object such as {} or {\"clock\": 6}")
+    for name in ("speed_rpm", "fs_hz"):
+        bad = _first_bad(col[name], lambda v: math.isfinite(v) and v > 0.0)
+        if bad:
+            fail(name, bad, "must be finite and > 0")
+    for name in ("axial_load_n", "radial_load_n", "load_hp"):
+        bad = _first_bad(col[name], lambda v: math.isnan(v) or (math.isfinite(v) and v >= 0.0))
+        if bad:
+            fail(name, bad, "must be NaN (unknown) or finite and >= 0")
+    bad = _first_bad(col["contact_angle_deg"], lambda v: math.isnan(v) or 0.0 <= v < 90.0)
+    if bad:
+        fail("contact_angle_deg", bad, "must be NaN (unknown) or in [0, 90)")
+    for name in ("strikes_inner", "strikes_outer", "seed"):
+        bad = _first_bad(col[name], lambda v: v >= -1)
+        if bad:
+            fail(name, bad, "must be >= -1 (-1 = unknown)")
+    signal = table.column("signal")
+    lengths = pc.list_value_length(signal).to_pylist()
+    bad = _first_bad(lengths, lambda v: v > 0)
+    if bad:
+        fail("signal", bad, "must not be empty (length)")
+    flat = pc.list_flatten(signal)
+    if flat.null_count:
+        raise InputError(f"{what}: column 'signal': {flat.null_count} null sample(s)")
+    finite = np.isfinite(flat.to_numpy(zero_copy_only=False))
+    if not finite.all():
+        first = int(np.argmin(finite))
+        row = int(np.searchsorted(np.cumsum(lengths), first, side="right"))
+        raise InputError(f"{what}: column 'signal': row {row}: non-finite sample(s)")
+
+
+def to_record_table(data: Any) -> pa.Table:
+    """Convert and validate records: list of row dicts, pyarrow Table or pandas DataFrame.
+
+    Row dicts must hold exactly the :data:`RECORD_SCHEMA` columns; ``signal`` may be any 1-D
+    numeric array or list (it is stored as float32). Table/DataFrame columns are cast to the
+    schema types within their kind (integers to int32/int64, numbers to float64, numeric lists to
+    ``list<float32>``, strings to string); a string in a numeric column, a missing or an unknown
+    column is an error. Then :func:`validate_record_table` checks the values.
+
+    Returns
+    -------
+    pyarrow.Table
+        With exactly :data:`RECORD_SCHEMA` (including its metadata).
+
+    Raises
+    ------
+    InputError
+        On the first problem, naming the column.
+    """
+    table = _to_table(data, RECORD_SCHEMA, "records")
+    validate_record_table(table)
+    return table
+
+
+def to_failure_table(data: Any) -> pa.Table:
+    """Convert failure rows (list of dicts, Table or DataFrame) to :data:`FAILURE_SCHEMA`.
+
+    ``record_id``, ``error_type`` and ``error_message`` are required; other columns default to
+    :data:`FAILURE_DEFAULTS`.
+    """
+    table = _to_table(data, FAILURE_SCHEMA, "failures", FAILURE_DEFAULTS)
+    bad = _first_bad(table.column("record_id").to_pylist(), lambda v: v != "")
+    if bad:
+        raise InputError(f"failures: column 'record_id': row {bad[0]}: must not be empty")
+    return table
+
+
+def failure_row(record_id: str, error: BaseException | str, *, run_id: str = "",
+                seed: int = -1, source: str = "simulated", source_file: str = "",
+                params: Mapping[str, Any] | None = None, traceback: str = "") -> dict[str, Any]:
+    """One ``failures.parquet`` row from an exception (or a message).
+
+    ``params`` (the record's inputs) is stored as JSON, with non-JSON values as strings.
+    """
+    if isinstance(error, BaseException):
+        error_type, message = type(error).__name__, str(error)
+    else:
+        error_type, message = "Error", str(error)
+    return {"record_id": record_id, "run_id": run_id, "seed": int(seed), "source": source,
+            "source_file": source_file, "error_type": error_type,
+            "error_message": " ".join(message.split()) or error_type, "traceback": traceback,
+            "params_json": json.dumps(dict(params or {}), sort_keys=True, default=str)}

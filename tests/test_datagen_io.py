@@ -1,0 +1,409 @@
+"""Dataset I/O: record schema, Parquet shards, failures, manifest, labels and split assignment."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import random
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+
+from datagen import manifest as mf
+from datagen import schema, shards
+from datagen.schema import RECORD_SCHEMA, assign_splits, make_label, parse_label
+from simcore.bearing import load_bearing
+from simcore.errors import InputError
+
+SPECIAL = np.array([0.0, -0.0, 1e-45, -1e-45, 1.17549435e-38, 3.4028235e38, -3.4028235e38,
+                    1.0 + 2.0**-23, math.pi, -1.0], dtype=np.float32)
+FAULTS = [("Normal", "normal", 0.0, "{}"), ("IR007", "inner", 0.007 * 0.0254, "{}"),
+          ("OR021@6", "outer", 0.021 * 0.0254, '{"clock": 6}'),
+          ("B014", "ball", 0.014 * 0.0254, "{}")]
+
+
+def make_rows(n: int, start: int = 0) -> list[dict]:
+    """Synthetic, valid simulated records; record k belongs to run k // 2."""
+    rows = []
+    for k in range(start, start + n):
+        rng = np.random.default_rng(k)
+        label, ft, d, orient = FAULTS[k % len(FAULTS)]
+        signal = rng.standard_normal(200 + 17 * k).astype(np.float32)
+        signal[: len(SPECIAL)] = SPECIAL
+        rows.append({
+            "record_id": f"sim-{k:06d}", "run_id": f"run-{k // 2}", "split": "train",
+            "label": label, "fault_type": ft, "defect_diameter_m": d,
+            "defect_orientation": orient, "speed_rpm": 1500.0 + k, "axial_load_n": 100.0 * k,
+            "radial_load_n": 2000.0, "contact_angle_deg": 15.0, "load_hp": math.nan,
+            "fs_hz": 25600.0, "channel": "housing_z_accel", "signal": signal,
+            "strikes_inner": k, "strikes_outer": 0, "seed": 1000 + k,
+            "generator_version": "0.1.0", "source": "simulated", "source_file": "",
+        })
+    return rows
+
+
+def test_three_shards_round_trip(tmp_path):
+    sizes = [4, 3, 5]
+    written, start = [], 0
+    for i, n in enumerate(sizes):
+        written.append(shards.write_shard(make_rows(n, start), tmp_path, i, len(sizes)))
+        start += n
+    assert [w["file"] for w in written] == [
+        f"records/part-{i:05d}-of-00003.parquet" for i in range(3)]
+    assert [w["rows"] for w in written] == sizes
+    for w in written:
+        assert w["sha256"] == mf.sha256_file(tmp_path / w["file"])
+        meta = pq.ParquetFile(tmp_path / w["file"]).metadata
+        assert meta.row_group(0).column(0).compression == "ZSTD"
+    assert [p.name for p in shards.list_complete_shards(tmp_path)] == [
+        f"part-{i:05d}-of-00003.parquet" for i in range(3)]
+
+    table = shards.read_dataset(tmp_path)
+    assert table.schema.equals(RECORD_SCHEMA, check_metadata=True)
+    assert table.schema.field("signal").type == pa.list_(pa.float32())
+    assert table.schema.field("strikes_inner").type == pa.int32()
+    assert table.schema.field("seed").type == pa.int64()
+    expected = make_rows(sum(sizes))
+    assert table.column("record_id").to_pylist() == [r["record_id"] for r in expected]
+    for got, row in zip(table.column("signal").to_pylist(), expected, strict=True):
+        got = np.asarray(got, dtype=np.float32)
+        assert got.tobytes() == row["signal"].tobytes()  # bit-exact, including -0.0
+    assert np.signbit(np.float32(table.column("signal")[0].as_py()[1]))
+    assert all(math.isnan(v) for v in table.column("load_hp").to_pylist())
+    assert table.column("strikes_inner").to_pylist() == list(range(sum(sizes)))
+
+    df = table.to_pandas()
+    assert df["signal"].iloc[5].dtype == np.float32
+    assert str(df["fs_hz"].dtype) == "float64" and str(df["strikes_outer"].dtype) == "int32"
+    # Plain pandas and pyarrow read the records directory too.
+    assert len(pd.read_parquet(tmp_path / "records")) == sum(sizes)
+    assert pq.read_table(tmp_path / "records").num_rows == sum(sizes)
+    # Column selection.
+    sub = shards.read_dataset(tmp_path, columns=["label", "record_id"])
+    assert sub.column_names == ["label", "record_id"]
+    with pytest.raises(InputError, match="unknown column 'nope'"):
+        shards.read_dataset(tmp_path, columns=["nope"])
+
+
+def test_inputs_as_table_and_dataframe(tmp_path):
+    rows = make_rows(3)
+    table = schema.to_record_table(rows)
+    as_double = table.set_column(table.schema.get_field_index("signal"), "signal",
+                                 table.column("signal").cast(pa.list_(pa.float64())))
+    shards.write_shard(as_double, tmp_path, 0, 2)
+    shards.write_shard(table.to_pandas(), tmp_path, 1, 2)
+    back = shards.read_dataset(tmp_path)
+    assert back.num_rows == 6
+    assert back.column("signal")[0].as_py() == back.column("signal")[3].as_py()
+
+
+def _listing(path):
+    return sorted(os.listdir(path)) if path.exists() else []
+
+
+def test_temporary_file_never_remains(tmp_path, monkeypatch):
+    for i in range(2):
+        shards.write_shard(make_rows(2, 2 * i), tmp_path, i, 2)
+    assert _listing(tmp_path / "records") == ["part-00000-of-00002.parquet",
+                                              "part-00001-of-00002.parquet"]
+    before = (tmp_path / "records" / "part-00001-of-00002.parquet").read_bytes()
+
+    seen = []
+
+    def broken_write(table, fh, **kwargs):
+        seen.append(fh.name)
+        fh.write(b"PAR1 half a file")
+        raise OSError("disk full")
+
+    monkeypatch.setattr(shards.pq, "write_table", broken_write)
+    with pytest.raises(OSError, match="disk full"):
+        shards.write_shard(make_rows(2, 9), tmp_path, 1, 2)
+    assert seen and os.path.basename(seen[0]).startswith(".part-00001-of-00002.parquet.tmp")
+    assert _listing(tmp_path / "records") == ["part-00000-of-00002.parquet",
+                                              "part-00001-of-00002.parquet"]
+    assert (tmp_path / "records" / "part-00001-of-00002.parquet").read_bytes() == before
+
+
+def _bad(change):
+    rows = make_rows(3)
+    change(rows[1])
+    return rows
+
+
+BAD_ROWS = {
+    "unknown column": (lambda r: r.update(extra=1), "unknown column 'extra'"),
+    "missing column": (lambda r: r.pop("seed"), "missing column 'seed'"),
+    "string in float column": (lambda r: r.update(speed_rpm="1797"), "speed_rpm"),
+    "float in int column": (lambda r: r.update(strikes_inner=1.5), "strikes_inner"),
+    "bad split": (lambda r: r.update(split="training"), "split"),
+    "label vs fault type": (lambda r: r.update(label="B007"), "disagrees with fault_type"),
+    "bad label": (lambda r: r.update(label="IR7"), "label"),
+    "nan in signal": (lambda r: r["signal"].__setitem__(3, np.nan), "non-finite"),
+    "empty signal": (lambda r: r.update(signal=np.zeros(0, np.float32)), "signal"),
+    "2-D signal": (lambda r: r.update(signal=np.zeros((4, 2))), "signal"),
+    "orientation not JSON": (lambda r: r.update(defect_orientation="6 o'clock"),
+                             "defect_orientation"),
+    "duplicate record id": (lambda r: r.update(record_id="sim-000000"), "duplicate"),
+    "negative fs": (lambda r: r.update(fs_hz=-1.0), "fs_hz"),
+    "null": (lambda r: r.update(channel=None), "channel"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_ROWS))
+def test_invalid_rows_raise_before_anything_is_renamed(tmp_path, monkeypatch, case):
+    shards.write_shard(make_rows(2), tmp_path, 0, 2)
+    before = _listing(tmp_path / "records")
+    content = (tmp_path / "records" / before[0]).read_bytes()
+    renames = []
+    real_replace = os.replace
+    monkeypatch.setattr(os, "replace", lambda a, b: (renames.append((a, b)), real_replace(a, b)))
+    change, message = BAD_ROWS[case]
+    for index in (0, 1):
+        with pytest.raises(InputError, match=message):
+            shards.write_shard(_bad(change), tmp_path, index, 2)
+    assert renames == []
+    assert _listing(tmp_path / "records") == before
+    assert (tmp_path / "records" / before[0]).read_bytes() == content
+
+
+def test_invalid_table_column_type_raises(tmp_path):
+    table = schema.to_record_table(make_rows(2))
+    idx = table.schema.get_field_index("fs_hz")
+    bad = table.set_column(idx, "fs_hz", pa.array(["12000", "12000"]))
+    with pytest.raises(InputError, match="column 'fs_hz' must be double"):
+        shards.write_shard(bad, tmp_path, 0, 1)
+    assert not (tmp_path / "records").exists()
+
+
+def test_shard_numbering():
+    assert shards.shard_name(0, 1) == "part-00000-of-00001.parquet"
+    assert shards.shard_name(41, 12345) == "part-00041-of-12345.parquet"
+    assert shards.parse_shard_name("part-00041-of-12345.parquet") == (41, 12345)
+    assert shards.parse_shard_name(".part-00041-of-12345.parquet.tmp-1-ab") is None
+    for index, total in ((1, 1), (-1, 3), (0, 0), (0, 100000)):
+        with pytest.raises(InputError):
+            shards.shard_name(index, total)
+
+
+def test_missing_shards_and_stray_files(tmp_path):
+    shards.write_shard(make_rows(1), tmp_path, 2, 4)
+    (tmp_path / "records" / ".part-00000-of-00004.parquet.tmp-1-abc").write_bytes(b"x")
+    (tmp_path / "records" / "notes.txt").write_text("x")
+    assert shards.missing_shard_indices(tmp_path, 4) == [0, 1, 3]
+    assert [p.name for p in shards.list_complete_shards(tmp_path)] == [
+        "part-00002-of-00004.parquet"]
+    assert shards.read_dataset(tmp_path).num_rows == 1
+    assert shards.list_complete_shards(tmp_path / "nothing") == []
+
+
+def test_failures_writer(tmp_path):
+    assert shards.write_failures([], tmp_path) is None
+    assert not (tmp_path / "failures.parquet").exists()
+    assert shards.read_failures(tmp_path).num_rows == 0
+    rows = [schema.failure_row("sim-000003", FloatingPointError("step size\nunderflow"),
+                               run_id="run-1", seed=7, params={"speed_rpm": 1500.0}),
+            {"record_id": "sim-000004", "error_type": "Timeout", "error_message": "> 600 s"}]
+    info = shards.write_failures(rows, tmp_path)
+    assert info["rows"] == 2 and info["sha256"] == mf.sha256_file(tmp_path / "failures.parquet")
+    back = shards.read_failures(tmp_path).to_pylist()
+    assert back[0]["error_type"] == "FloatingPointError"
+    assert back[0]["error_message"] == "step size underflow"
+    assert json.loads(back[0]["params_json"]) == {"speed_rpm": 1500.0}
+    assert back[1]["seed"] == -1 and back[1]["params_json"] == "{}"
+    with pytest.raises(InputError, match="missing column 'error_message'"):
+        shards.write_failures([{"record_id": "x", "error_type": "E"}], tmp_path)
+    assert _listing(tmp_path) == ["failures.parquet"]
+
+
+LABELS = ["Normal", "IR007", "IR014", "IR021", "IR028", "B007", "B014", "B021", "B028",
+          "OR007@6", "OR014@3", "OR021@12", "OR007", "IR1000"]
+
+
+@pytest.mark.parametrize("label", LABELS)
+def test_label_round_trip(label):
+    info = parse_label(label)
+    assert make_label(info.fault_type, info.diameter_in, info.clock, unit="in") == label
+    assert make_label(info.fault_type, info.diameter_m, info.clock, unit="m") == label
+    if info.fault_type != "normal" and info.diameter_in < 0.2:
+        assert make_label(info.fault_type, info.diameter_in, info.clock) == label  # auto: in
+        assert make_label(info.fault_type, info.diameter_m, info.clock) == label  # auto: m
+    assert info.diameter_m == pytest.approx(info.diameter_in * 0.0254)
+
+
+def test_label_details():
+    assert parse_label("OR021@6") == ("outer", 21, 0.021, pytest.approx(0.0005334), 6)
+    assert make_label("inner_race", 0.007) == "IR007"
+    assert make_label("outer_race", 0.014, 6) == "OR014@6"
+    assert make_label("normal", 0.0) == "Normal"
+    assert make_label("ball", 0.0065) == "B007"  # rounded half up
+    assert make_label("ball", 0.0211) == "B021"
+    for bad in ("IR7", "IR007@6", "OR007@13", "OR007@06", "X007", "normal", "B0140", "OR000",
+                "B014@", "IR٠٠٧"):
+        with pytest.raises(InputError):
+            parse_label(bad)
+    for args in (("inner", 0.007, 6), ("cage", 0.007), ("ball", 0.0), ("ball", -0.007),
+                 ("outer", 0.007, 13)):
+        with pytest.raises(InputError):
+            make_label(*args)
+    assert schema.orientation_json(6) == '{"clock": 6}'
+    assert schema.orientation_json() == "{}"
+
+
+def test_class_map_order():
+    cm = schema.class_map(["OR007@6", "B007", "Normal", "IR014", "IR007", "B007"])
+    assert list(cm["label"]) == ["Normal", "IR007", "IR014", "OR007@6", "B007"]
+    assert list(cm["label"].values()) == [0, 1, 2, 3, 4]
+    assert cm["fault_type"] == {"normal": 0, "inner": 1, "outer": 2, "ball": 3}
+
+
+RUNS = [f"run-{i:04d}" for i in range(1000)]
+FRACTIONS = {"train": 0.7, "val": 0.15, "test": 0.15}
+#: Tolerance of the hash method on 1000 runs: >= 3.4 binomial standard deviations for every split.
+HASH_TOLERANCE = 0.05
+
+
+@pytest.mark.parametrize("method", ["hash", "quota"])
+def test_assign_splits(method):
+    a = assign_splits(RUNS, FRACTIONS, seed=3, method=method)
+    assert a == assign_splits(list(RUNS), dict(FRACTIONS), seed=3, method=method)
+    shuffled = RUNS[:]
+    random.Random(5).shuffle(shuffled)
+    assert assign_splits(shuffled, FRACTIONS, seed=3, method=method) == a
+    assert assign_splits(reversed(RUNS), FRACTIONS, seed=3, method=method) == a
+    assert set(a) == set(RUNS) and set(a.values()) == {"train", "val", "test"}
+
+    # Records: three per run, given in shuffled order; every run's records share one split.
+    records = [(run, k) for run in RUNS for k in range(3)]
+    random.Random(6).shuffle(records)
+    per_record = assign_splits([run for run, _ in records], FRACTIONS, seed=3, method=method)
+    assert per_record == a
+    by_run: dict[str, set[str]] = {}
+    for run, _ in records:
+        by_run.setdefault(run, set()).add(per_record[run])
+    assert all(len(s) == 1 for s in by_run.values())
+
+    tol = HASH_TOLERANCE if method == "hash" else 1.0 / len(RUNS)
+    for split, target in FRACTIONS.items():
+        observed = sum(v == split for v in a.values()) / len(RUNS)
+        assert abs(observed - target) <= tol, (split, observed)
+
+    other = assign_splits(RUNS, FRACTIONS, seed=4, method=method)
+    assert sum(a[r] != other[r] for r in RUNS) > 200  # the seed matters
+
+
+def test_hash_splits_are_per_run():
+    full = assign_splits(RUNS, FRACTIONS, seed=1)
+    part = assign_splits(RUNS[::7], FRACTIONS, seed=1)
+    assert all(full[r] == s for r, s in part.items())
+    assert all(schema.split_for_run(r, FRACTIONS, 1) == full[r] for r in RUNS[:50])
+    assert set(assign_splits(RUNS[:50], {"train": 1.0}, seed=1).values()) == {"train"}
+    assert 0.0 <= schema.run_hash_unit("x", 0) < 1.0
+
+
+def test_assign_splits_small_quota_is_exact():
+    a = assign_splits([f"r{i}" for i in range(20)], FRACTIONS, seed=0, method="quota")
+    assert sorted(a.values()).count("train") == 14
+    assert list(a.values()).count("val") == 3 and list(a.values()).count("test") == 3
+
+
+@pytest.mark.parametrize("fractions", [{"train": 0.5, "val": 0.2}, {"train": 1.2, "test": -0.2},
+                                       {"training": 1.0}, {"train": float("nan")}])
+def test_assign_splits_rejects_bad_fractions(fractions):
+    with pytest.raises(InputError, match="fractions"):
+        assign_splits(RUNS[:3], fractions)
+
+
+def test_assign_splits_rejects_bad_run_ids_and_seed():
+    with pytest.raises(InputError, match="run id"):
+        assign_splits(["a", ""])
+    with pytest.raises(InputError, match="seed"):
+        assign_splits(["a"], seed=1.5)
+
+
+def _manifest(config, bearing, shard_infos, table):
+    counter = mf.RecordCounter()
+    counter.add(table)
+    return mf.build_manifest(
+        config=config, config_resolved={**config, "defaults": {"fs_hz": 25600.0}},
+        class_map=schema.class_map(table.column("label").to_pylist()),
+        counts=counter.to_dict(), bearing=bearing, shards=shard_infos,
+        channel_bearings={"housing_z_accel": bearing, "base": None})
+
+
+def test_manifest_round_trip_and_hash_stability(tmp_path):
+    bearing = load_bearing("niu2017")
+    info = shards.write_shard(make_rows(6), tmp_path, 0, 1)
+    table = shards.read_dataset(tmp_path)
+    config = {"sweep": {"n": 6, "speed_rpm": [1000, 5000]}, "seed": 42, "bearing": "niu2017"}
+    manifest = _manifest(config, bearing, [info], table)
+    path = mf.write_manifest(tmp_path, manifest)
+    assert path.name == "manifest.json"
+    assert _listing(tmp_path) == ["manifest.json", "records"]
+    back = mf.read_manifest(tmp_path)
+    assert back == json.loads(json.dumps(manifest))
+    assert back["schema_version"] == schema.SCHEMA_VERSION
+    assert back["generator"] == "bearingsim" and back["version"] == schema.package_version()
+    assert back["bearing"]["geometry"]["balls"] == 14
+    assert set(back["kinematic_multipliers"]) == {"ftf", "bsf", "bpfo", "bpfi"}
+    assert back["channel_bearings"]["base"] == {"bearing": None, "kinematic_multipliers": None}
+    assert back["counts"]["records"] == 6 and back["counts"]["runs"] == 3
+    assert back["counts"]["label"] == {"Normal": 2, "IR007": 2, "OR021@6": 1, "B014": 1}
+    assert back["counts"]["split"] == {"train": 6}
+    assert back["failures"] == 0
+
+    # Key order, at any depth, does not change the hash; any value does.
+    reordered = {"bearing": "niu2017", "seed": 42, "sweep": {"speed_rpm": [1000, 5000], "n": 6},
+                 "defaults": {"fs_hz": 25600.0}}
+    assert mf.config_hash(reordered) == back["config_hash"]
+    assert mf.config_hash(json.loads(json.dumps(reordered))) == back["config_hash"]
+    assert len(back["config_hash"]) == 64
+    changed = {**reordered, "seed": 43}
+    assert mf.config_hash(changed) != back["config_hash"]
+    assert mf.config_hash({**reordered, "sweep": {"n": 6, "speed_rpm": [5000, 1000]}}) \
+        != back["config_hash"]
+    assert mf.canonical_json({"b": 1, "a": [1.5, "é"]}) == '{"a":[1.5,"é"],"b":1}'
+    with pytest.raises(InputError):
+        mf.config_hash({"x": float("nan")})
+
+    # read_dataset follows the manifest and can verify the shards' hashes.
+    assert shards.read_dataset(tmp_path, verify=True).num_rows == 6
+    shard = tmp_path / info["file"]
+    shard.write_bytes(shard.read_bytes()[:-10] + b"0123456789")
+    with pytest.raises(InputError, match="sha256"):
+        shards.read_dataset(tmp_path, verify=True)
+
+
+def test_manifest_rejections(tmp_path):
+    with pytest.raises(InputError, match="no such file"):
+        mf.read_manifest(tmp_path)
+    (tmp_path / "manifest.json").write_text("{not json")
+    with pytest.raises(InputError, match="not valid JSON"):
+        mf.read_manifest(tmp_path)
+    (tmp_path / "manifest.json").write_text(json.dumps({"schema_version": 1}))
+    with pytest.raises(InputError, match="missing key"):
+        mf.read_manifest(tmp_path)
+    bearing = load_bearing("niu2017")
+    table = schema.to_record_table(make_rows(2))
+    manifest = _manifest({"a": 1}, bearing, [], table)
+    with pytest.raises(InputError, match="strict JSON"):
+        mf.write_manifest(tmp_path, {**manifest, "note": float("nan")})
+    newer = {**manifest, "schema_version": schema.SCHEMA_VERSION + 1}
+    (tmp_path / "manifest.json").write_text(json.dumps(newer))
+    with pytest.raises(InputError, match="newer"):
+        mf.read_manifest(tmp_path)
+
+
+def test_kinematic_multipliers_match_cwru():
+    """The manifest's multipliers for the CWRU bearings match CWRU's published table."""
+    de = mf.multipliers_dict(load_bearing("cwru_6205_de"))
+    fe = mf.multipliers_dict(load_bearing("cwru_6203_fe"))
+    for got, (bpfi, bpfo, ball, ftf) in ((de, (5.4152, 3.5848, 4.7135, 0.39828)),
+                                         (fe, (4.9469, 3.0530, 3.9874, 0.3817))):
+        assert got["bpfi"] == pytest.approx(bpfi, rel=2e-4)
+        assert got["bpfo"] == pytest.approx(bpfo, rel=2e-4)
+        assert 2 * got["bsf"] == pytest.approx(ball, rel=2e-4)
+        assert got["ftf"] == pytest.approx(ftf, rel=2e-4)
