@@ -70,6 +70,28 @@ class Geometry:
         """Free contact angle [rad]."""
         return math.radians(self.contact_angle_deg)
 
+    def groove_centre_loci(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """Groove-curvature-centre loci of the inner and outer race, unloaded and centred.
+
+        Each is ``(axial offset, radius)`` [m] from its ring's centre, in the plane through the
+        bearing axis and a ball: the line between the two centres is inclined at the free
+        contact angle and is A = (f_i + f_o - 1)·D long, less half the diametral clearance,
+        which is split evenly between the rings so that the pitch circle stays at d_m/2.
+
+        Returns
+        -------
+        (inner_axial_m, inner_radius_m), (outer_axial_m, outer_radius_m)
+        """
+        d = self.ball_diameter_m
+        a0 = self.contact_angle_rad
+        ro_i = (self.inner_groove_factor - 0.5) * d
+        ro_o = (self.outer_groove_factor - 0.5) * d
+        quarter = 0.25 * self.radial_clearance_m
+        half_pitch = 0.5 * self.pitch_diameter_m
+        inner = (ro_i * math.sin(a0), half_pitch + ro_i * math.cos(a0) - quarter)
+        outer = (-ro_o * math.sin(a0), half_pitch - ro_o * math.cos(a0) + quarter)
+        return inner, outer
+
 
 @dataclass(frozen=True)
 class Material:

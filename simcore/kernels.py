@@ -33,7 +33,7 @@ TRACTION_NIU2017 = 0  # μ = μ_max·min(u/u_sat, 1): paper Eq. 18 (μ_max = 0.0
 TRACTION_COULOMB = 1  # μ = μ_max·u/sqrt(u² + u_reg²): regularised Coulomb friction
 
 #: Size of the per-contact diagnostics record written by race_contact (see its docstring).
-CONTACT_DIAG_SIZE = 18
+CONTACT_DIAG_SIZE = 19
 
 
 # ---------------------------------------------------------------------------------------------
@@ -86,6 +86,14 @@ def quat_derivative_body(q, wx, wy, wz, out):
 @njit(cache=True)
 def hertz_ellipse(load_n, ball_diameter_m, pitch_diameter_m, groove_factor, contact_angle_rad,
                   race, compliance_per_pa):
+    """Semi-axes of a ball-race contact; see :func:`hertz_ellipse_cos`."""
+    return hertz_ellipse_cos(load_n, ball_diameter_m, pitch_diameter_m, groove_factor,
+                             math.cos(contact_angle_rad), race, compliance_per_pa)
+
+
+@njit(cache=True)
+def hertz_ellipse_cos(load_n, ball_diameter_m, pitch_diameter_m, groove_factor, cos_alpha,
+                      race, compliance_per_pa):
     """Semi-axes a (across the groove) and b (rolling direction) of a ball-race contact [m].
 
     Parameters
@@ -96,8 +104,8 @@ def hertz_ellipse(load_n, ball_diameter_m, pitch_diameter_m, groove_factor, cont
         D and d_m [m].
     groove_factor : float
         f of the race [-].
-    contact_angle_rad : float
-        Contact angle at that race [rad].
+    cos_alpha : float
+        Cosine of the contact angle at that race [-].
     race : int
         RACE_INNER or RACE_OUTER.
     compliance_per_pa : float
@@ -108,7 +116,7 @@ def hertz_ellipse(load_n, ball_diameter_m, pitch_diameter_m, groove_factor, cont
     a_m, b_m : float
     """
     d = ball_diameter_m
-    gamma = d * math.cos(contact_angle_rad) / pitch_diameter_m
+    gamma = d * cos_alpha / pitch_diameter_m
     if race == RACE_INNER:
         rho_roll = (2.0 / d) * gamma / (1.0 - gamma)
     else:
@@ -123,8 +131,25 @@ def hertz_ellipse(load_n, ball_diameter_m, pitch_diameter_m, groove_factor, cont
     sum_rho = inv_rx + inv_ry
     scale = (3.0 * compliance_per_pa * load_n / (2.0 * sum_rho)) ** (1.0 / 3.0)
     a = (2.0 * kappa * kappa * e_int / math.pi) ** (1.0 / 3.0) * scale
-    b = (2.0 * e_int / (math.pi * kappa)) ** (1.0 / 3.0) * scale
+    b = a / kappa  # b* = a*/κ
     return a, b
+
+
+@njit(cache=True)
+def cos_sin_small(x):
+    """cos x and sin x by their Taylor series, for |x| <= 0.5 (error < 1e-15); else libm.
+
+    The contact-ellipse angles on the deformed surface are below 0.3 rad, and four calls to
+    libm per contact were a sizeable share of the right-hand side.
+    """
+    if abs(x) > 0.5:
+        return math.cos(x), math.sin(x)
+    x2 = x * x
+    c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0 * (
+        1.0 - x2 / 90.0 * (1.0 - x2 / 132.0 * (1.0 - x2 / 182.0))))))
+    s = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0 * (
+        1.0 - x2 / 110.0 * (1.0 - x2 / 156.0 * (1.0 - x2 / 210.0)))))))
+    return c, s
 
 
 # ---------------------------------------------------------------------------------------------
@@ -163,7 +188,7 @@ def traction_ratio(slip_speed_m_s, law, coefficients):
 def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_rad_s,
                  groove_axial_m, groove_radius_m, groove_factor, ball_diameter_m,
                  pitch_diameter_m, race, stiffness, damping_ratio, compliance_per_pa,
-                 n_strips, law, law_coefficients, force, moment, diag):
+                 n_strips, law, law_coefficients, diagnostics, force, moment, diag):
     """Normal and traction forces of one ball on one race groove.
 
     The race is a body whose axis stays along x (no tilt), centred at ``race_pos`` and turning
@@ -205,6 +230,10 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
         Traction law code (see :func:`traction_ratio`).
     law_coefficients : ndarray
         Its coefficients.
+    diagnostics : bool
+        Fill all of ``diag``; when False (inside the right-hand side) only δ, Q, a and b are
+        written, and the contact angle, p_max, contact point, A1/Ok/A2 slips and rolling
+        centres are skipped to save time.
     force, moment : ndarray (3,)
         Output: force on the ball [N] and moment on the ball about its centre [N·m]. The race
         receives -force at the contact, i.e. its moment follows from ``diag``.
@@ -212,7 +241,9 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
         Output: [0] δ [m], [1] Q [N], [2] contact angle [rad], [3] a [m], [4] b [m],
         [5] p_max [Pa], [6:9] contact point [m], [9:12] traction force on the ball [N],
         [12:15] v_x and [15:18] v_y (ball minus race) at A1 (x = -a), Ok (0) and A2 (+a)
-        [m/s]. All zero when there is no contact.
+        [m/s]; [18] rolling centres: sign changes of v_y along the major axis, counted over
+        A1, the strip points and A2 (over A1, Ok, A2 as in the paper when n_strips = 0).
+        All zero when there is no contact.
 
     Returns
     -------
@@ -250,17 +281,13 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
     yk1 = -erz
     yk2 = ery
     xk0, xk1, xk2 = cross(yk0, yk1, yk2, zk0, zk1, zk2)
-    if race == RACE_OUTER:
-        alpha = math.atan2(ux, ur)
-    else:
-        alpha = math.atan2(-ux, -ur)
     # Approach rate: relative velocity of ball and race centres along zk (groove translates).
     rel_v0 = ball_vel[0] - race_vel[0]
     rel_v1 = ball_vel[1] - race_vel[1]
     rel_v2 = ball_vel[2] - race_vel[2]
     # The curvature centre also moves with the ball's azimuth, but only tangentially to zk.
     delta_rate = rel_v0 * zk0 + rel_v1 * zk1 + rel_v2 * zk2
-    q_elastic = stiffness * delta**1.5
+    q_elastic = stiffness * delta * math.sqrt(delta)
     load = q_elastic * (1.0 + damping_ratio * delta_rate)
     if load < 0.0:
         load = 0.0
@@ -268,114 +295,742 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
     force[0] = -load * zk0
     force[1] = -load * zk1
     force[2] = -load * zk2
-    a, b = hertz_ellipse(load, ball_diameter_m, pitch_diameter_m, groove_factor, alpha, race,
-                         compliance_per_pa)
+    # cos α = ±u_r (the radial component of zk): no trigonometry needed.
+    a, b = hertz_ellipse_cos(load, ball_diameter_m, pitch_diameter_m, groove_factor, abs(ur),
+                             race, compliance_per_pa)
     diag[0] = delta
     diag[1] = load
-    diag[2] = alpha
     diag[3] = a
     diag[4] = b
-    if a > 0.0 and b > 0.0:
-        diag[5] = 3.0 * load / (2.0 * math.pi * a * b)
-    pc0 = ball_pos[0] + half * zk0
-    pc1 = ball_pos[1] + half * zk1
-    pc2 = ball_pos[2] + half * zk2
-    diag[6] = pc0
-    diag[7] = pc1
-    diag[8] = pc2
-    # Slip at the ends and centre of the major axis (the paper's A1, Ok, A2).
+    if diagnostics:
+        diag[2] = math.atan2(ux, ur) if race == RACE_OUTER else math.atan2(-ux, -ur)
+        if a > 0.0 and b > 0.0:
+            diag[5] = 3.0 * load / (2.0 * math.pi * a * b)
+        diag[6] = ball_pos[0] + half * zk0
+        diag[7] = ball_pos[1] + half * zk1
+        diag[8] = ball_pos[2] + half * zk2
+    # Slip is affine in the lever arm r from the ball centre: slip(r) = s0 + ω_rel × r, with
+    # s0 the slip of a point at the ball centre and ω_rel = ω_ball - ω_race. With
+    # r = c·zk + s·xk (a point of the deformed surface) its contact-frame components are
+    #   v_x = S_x + c·W_y,   v_y = S_y - c·W_x + s·W_z,
+    # where S = s0 and W = ω_rel in contact axes (xk, yk, zk right-handed).
+    g0, g1, g2 = cross(race_spin_rad_s, 0.0, 0.0, dx, dy, dz)
+    s0 = ball_vel[0] - race_vel[0] - g0
+    s1 = ball_vel[1] - race_vel[1] - g1
+    s2 = ball_vel[2] - race_vel[2] - g2
+    big_sx = s0 * xk0 + s1 * xk1 + s2 * xk2
+    big_sy = s0 * yk0 + s1 * yk1 + s2 * yk2
+    w0 = ball_omega[0] - race_spin_rad_s
+    w1 = ball_omega[1]
+    w2 = ball_omega[2]
+    big_wx = w0 * xk0 + w1 * xk1 + w2 * xk2
+    big_wy = w0 * yk0 + w1 * yk1 + w2 * yk2
+    big_wz = w0 * zk0 + w1 * zk1 + w2 * zk2
     radius_def = 2.0 * groove_factor * ball_diameter_m / (2.0 * groove_factor + 1.0)
-    for k in range(3):
-        xk_pos = (k - 1.0) * a
-        sx, sy = slip_at(xk_pos, ball_pos, ball_vel, ball_omega, race_pos, race_vel,
-                         race_spin_rad_s, half, radius_def, zk0, zk1, zk2, xk0, xk1, xk2,
-                         yk0, yk1, yk2)
-        diag[12 + k] = sx
-        diag[15 + k] = sy
+    if diagnostics:
+        # Slip at the ends and centre of the major axis (the paper's A1, Ok, A2).
+        cos_end, sin_end = cos_sin_small(a / radius_def)
+        c_end = radius_def * cos_end + half - radius_def
+        s_end = radius_def * sin_end
+        diag[12] = big_sx + c_end * big_wy
+        diag[13] = big_sx + half * big_wy
+        diag[14] = diag[12]
+        diag[15] = big_sy - c_end * big_wx - s_end * big_wz
+        diag[16] = big_sy - half * big_wx
+        diag[17] = big_sy - c_end * big_wx + s_end * big_wz
     if n_strips <= 0 or load == 0.0:
+        if diagnostics:
+            diag[18] = (1.0 if diag[15] * diag[16] < 0.0 else 0.0) + (
+                1.0 if diag[16] * diag[17] < 0.0 else 0.0)
         return True
     # Strip weights (1 - ξ²) normalised so that the strips carry exactly Q.
     weight_sum = 0.0
     for k in range(n_strips):
         xi = -1.0 + (2.0 * k + 1.0) / n_strips
         weight_sum += 1.0 - xi * xi
-    t0 = 0.0
-    t1 = 0.0
-    t2 = 0.0
-    m0 = 0.0
-    m1 = 0.0
-    m2 = 0.0
+    # Strip angles φ_k = φ_0 + k·Δφ on the deformed arc, by rotation recurrence (2 trig calls
+    # per contact instead of 2 per strip).
+    step = 2.0 * a / (n_strips * radius_def)
+    phi0 = -a / radius_def + 0.5 * step
+    cos_k, sin_k = cos_sin_small(phi0)
+    cos_step, sin_step = cos_sin_small(step)
+    fx = 0.0
+    fy = 0.0
+    mx = 0.0
+    my = 0.0
+    mz = 0.0
+    sign_changes = 0.0
+    previous_sy = diag[15]
     for k in range(n_strips):
         xi = -1.0 + (2.0 * k + 1.0) / n_strips
-        x_pos = xi * a
-        sx, sy = slip_at(x_pos, ball_pos, ball_vel, ball_omega, race_pos, race_vel,
-                         race_spin_rad_s, half, radius_def, zk0, zk1, zk2, xk0, xk1, xk2,
-                         yk0, yk1, yk2)
+        c = radius_def * cos_k + half - radius_def
+        s = radius_def * sin_k
+        sx = big_sx + c * big_wy
+        sy = big_sy - c * big_wx + s * big_wz
+        if diagnostics and sy * previous_sy < 0.0:
+            sign_changes += 1.0
+        previous_sy = sy
         u = math.sqrt(sx * sx + sy * sy)
         dq = load * (1.0 - xi * xi) / weight_sum
         coef = -traction_ratio(u, law, law_coefficients) * dq
-        f0 = coef * (sx * xk0 + sy * yk0)
-        f1 = coef * (sx * xk1 + sy * yk1)
-        f2 = coef * (sx * xk2 + sy * yk2)
-        t0 += f0
-        t1 += f1
-        t2 += f2
-        # Lever arm from the ball centre to the strip's point on the deformed surface.
-        phi = x_pos / radius_def
-        c = radius_def * math.cos(phi) + half - radius_def
-        s = radius_def * math.sin(phi)
-        r0 = c * zk0 + s * xk0
-        r1 = c * zk1 + s * xk1
-        r2 = c * zk2 + s * xk2
-        c0, c1, c2 = cross(r0, r1, r2, f0, f1, f2)
-        m0 += c0
-        m1 += c1
-        m2 += c2
+        # Force coef·(sx·xk + sy·yk) at r = c·zk + s·xk; its moment in contact axes.
+        fx += coef * sx
+        fy += coef * sy
+        mx -= coef * c * sy
+        my += coef * c * sx
+        mz += coef * s * sy
+        cos_next = cos_k * cos_step - sin_k * sin_step
+        sin_k = sin_k * cos_step + cos_k * sin_step
+        cos_k = cos_next
+    t0 = fx * xk0 + fy * yk0
+    t1 = fx * xk1 + fy * yk1
+    t2 = fx * xk2 + fy * yk2
     force[0] += t0
     force[1] += t1
     force[2] += t2
-    moment[0] = m0
-    moment[1] = m1
-    moment[2] = m2
+    moment[0] = mx * xk0 + my * yk0 + mz * zk0
+    moment[1] = mx * xk1 + my * yk1 + mz * zk1
+    moment[2] = mx * xk2 + my * yk2 + mz * zk2
     diag[9] = t0
     diag[10] = t1
     diag[11] = t2
+    if diagnostics:
+        if diag[17] * previous_sy < 0.0:
+            sign_changes += 1.0
+        diag[18] = sign_changes
     return True
-
-
-@njit(cache=True)
-def slip_at(x_pos, ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_rad_s, half,
-            radius_def, zk0, zk1, zk2, xk0, xk1, xk2, yk0, yk1, yk2):
-    """Slip velocity (ball minus race) at abscissa x_pos on the major axis [m/s].
-
-    The point lies on the deformed contact surface, an arc of radius ``radius_def`` across the
-    groove through the contact point. Returns its components along xk and yk.
-    """
-    phi = x_pos / radius_def
-    c = radius_def * math.cos(phi) + half - radius_def
-    s = radius_def * math.sin(phi)
-    r0 = c * zk0 + s * xk0
-    r1 = c * zk1 + s * xk1
-    r2 = c * zk2 + s * xk2
-    # Ball surface velocity at the point.
-    w0, w1, w2 = cross(ball_omega[0], ball_omega[1], ball_omega[2], r0, r1, r2)
-    vb0 = ball_vel[0] + w0
-    vb1 = ball_vel[1] + w1
-    vb2 = ball_vel[2] + w2
-    # Race surface velocity: spin about the race's x axis through its centre.
-    p0 = ball_pos[0] + r0 - race_pos[0]
-    p1 = ball_pos[1] + r1 - race_pos[1]
-    p2 = ball_pos[2] + r2 - race_pos[2]
-    q0, q1, q2 = cross(race_spin_rad_s, 0.0, 0.0, p0, p1, p2)
-    vr0 = race_vel[0] + q0
-    vr1 = race_vel[1] + q1
-    vr2 = race_vel[2] + q2
-    d0 = vb0 - vr0
-    d1 = vb1 - vr1
-    d2 = vb2 - vr2
-    return d0 * xk0 + d1 * xk1 + d2 * xk2, d0 * yk0 + d1 * yk1 + d2 * yk2
 
 
 def empty_contact_outputs():
     """Allocate (force, moment, diag) buffers for :func:`race_contact`."""
     return np.zeros(3), np.zeros(3), np.zeros(CONTACT_DIAG_SIZE)
+
+
+# ---------------------------------------------------------------------------------------------
+# Layout of the state vector y (flat float64)
+# ---------------------------------------------------------------------------------------------
+S_RING_POS = 0  # inner ring centre x, y, z [m]
+S_RING_VEL = 3  # its velocity [m/s]
+S_HOUSING_POS = 6  # housing (outer ring) y, z [m]
+S_HOUSING_VEL = 8  # its velocity [m/s]
+S_CAGE_POS = 10  # cage centre [m]
+S_CAGE_VEL = 13  # [m/s]
+S_CAGE_QUAT = 16  # cage attitude, body -> inertial (w, x, y, z)
+S_CAGE_OMEGA = 20  # cage angular velocity in cage axes [rad/s]
+S_RING_ANGLE = 23  # inner-ring rotation angle [rad] (prescribed speed)
+S_FILTER = 24  # anti-alias filter states: N_CHANNELS × FILTER_ORDER
+N_CHANNELS = 6  # housing y, z displacement, velocity, acceleration
+FILTER_ORDER = 8  # Butterworth order of the anti-alias filter (4 second-order sections)
+S_BALLS = S_FILTER + N_CHANNELS * FILTER_ORDER
+BALL_STRIDE = 13  # per ball: position 3, velocity 3, quaternion 4, angular velocity 3 (inertial)
+B_POS = 0
+B_VEL = 3
+B_QUAT = 6
+B_OMEGA = 10
+
+
+def state_size(balls: int) -> int:
+    """Length of the state vector for a bearing with ``balls`` balls."""
+    return S_BALLS + BALL_STRIDE * balls
+
+
+# ---------------------------------------------------------------------------------------------
+# Layout of the parameter vector p (flat float64). Names are documented in simcore.model.
+# ---------------------------------------------------------------------------------------------
+P_BALLS = 0
+P_BALL_DIAMETER = 1
+P_PITCH_DIAMETER = 2
+P_INNER_GROOVE_FACTOR = 3
+P_OUTER_GROOVE_FACTOR = 4
+P_BALL_MASS = 5
+P_BALL_INERTIA = 6
+P_INNER_GROOVE_AXIAL = 7
+P_INNER_GROOVE_RADIUS = 8
+P_OUTER_GROOVE_AXIAL = 9
+P_OUTER_GROOVE_RADIUS = 10
+P_INNER_STIFFNESS = 11
+P_OUTER_STIFFNESS = 12
+P_INNER_COMPLIANCE = 13
+P_OUTER_COMPLIANCE = 14
+P_RACE_DAMPING = 15  # Hunt-Crossley coefficient [s/m]
+P_STRIPS = 16
+P_TRACTION_LAW = 17
+P_TRACTION_C0 = 18
+P_TRACTION_C1 = 19
+P_SHAFT_SPEED = 20  # [rad/s]
+P_AXIAL_LOAD = 21  # along +x on the inner ring [N]
+P_RADIAL_LOAD = 22  # towards azimuth 180° (-z) on the inner ring [N]
+P_RING_MASS = 23
+P_HOUSING_MASS = 24
+P_HOUSING_STIFFNESS = 25
+P_HOUSING_DAMPING = 26
+P_CAGE_MASS = 27
+P_CAGE_INERTIA_AXIAL = 28
+P_CAGE_INERTIA_DIAMETRAL = 29
+P_POCKET_CLEARANCE = 30  # diametral [m]
+P_POCKET_STIFFNESS = 31
+P_POCKET_DAMPING = 32  # Hunt-Crossley [s/m]
+P_POCKET_FRICTION = 33
+P_FRICTION_REG_SPEED = 34  # regularisation speed of the Coulomb contacts [m/s]
+P_GUIDE = 35  # GUIDE_NONE (ball-riding), GUIDE_OUTER, GUIDE_INNER
+P_GUIDE_CLEARANCE = 36  # diametral [m]
+P_GUIDE_STIFFNESS = 37  # linear [N/m]
+P_GUIDE_DAMPING = 38  # [N·s/m]
+P_GUIDE_FRICTION = 39
+P_GUIDE_RADIUS = 40  # cage radius at the guiding land [m]
+P_FILTER_OMEGA = 41  # anti-alias cut-off [rad/s]
+P_FILTER_ZETA = 42  # 4 damping ratios of the Butterworth sections (42..45)
+P_POCKET_AZIMUTH = 46  # z pocket azimuths in the cage frame [rad], then their z cosines, z sines
+N_SCALAR_PARAMS = P_POCKET_AZIMUTH
+
+GUIDE_NONE = 0
+GUIDE_OUTER = 1
+GUIDE_INNER = 2
+
+# Work-array layout (scratch shared by rhs and observe).
+W_FORCE = 0  # 3: force from the last contact call
+W_MOMENT = 3  # 3: moment on the ball from it
+W_POCKET_MOMENT = 6  # 3: moment on the cage from a pocket contact
+W_DIAG_INNER = 9  # CONTACT_DIAG_SIZE: diagnostics of the last inner contact
+W_DIAG_OUTER = W_DIAG_INNER + CONTACT_DIAG_SIZE  # and of the last outer contact
+W_CAGE_R = W_DIAG_OUTER + CONTACT_DIAG_SIZE  # 9: cage rotation matrix (row-major)
+W_HOUSING_POS = W_CAGE_R + 9  # 3: outer-ring centre (0, y_h, z_h)
+W_HOUSING_VEL = W_HOUSING_POS + 3  # 3
+W_CAGE_QUAT_UNIT = W_HOUSING_VEL + 3  # 4: normalised cage quaternion
+W_CAGE_OMEGA = W_CAGE_QUAT_UNIT + 4  # 3: cage angular velocity, inertial axes
+W_HOUSING_ACCEL = W_CAGE_OMEGA + 3  # 2: housing acceleration (y, z) of the last rhs call
+WORK_SIZE = W_HOUSING_ACCEL + 2
+
+
+def param_size(balls: int) -> int:
+    """Length of the parameter vector for a bearing with ``balls`` balls."""
+    return N_SCALAR_PARAMS + 3 * balls
+
+
+# ---------------------------------------------------------------------------------------------
+# Cage contacts
+# ---------------------------------------------------------------------------------------------
+@njit(cache=True)
+def pocket_contact(ball_pos, ball_vel, ball_omega, cage_pos, cage_vel, cage_omega, cage_r,
+                   pocket_cos, pocket_sin, half_diameter, clearance, stiffness, damping, friction,
+                   reg_speed, force, moment_ball, moment_cage):
+    """Ball against its cylindrical cage pocket (axis along the pocket's radial direction).
+
+    The ball touches the pocket wall when its centre is more than half the diametral clearance
+    from the pocket axis. Normal load K·δ^1.5·(1 + damping·dδ/dt) through the ball centre;
+    regularised Coulomb friction μ·Q·v_t/sqrt(v_t² + v_reg²) at the contact point.
+
+    Parameters
+    ----------
+    ball_pos, ball_vel, ball_omega : ndarray (3,)
+        Ball centre [m], velocity [m/s], angular velocity (inertial) [rad/s].
+    cage_pos, cage_vel, cage_omega : ndarray (3,)
+        Cage centre [m], velocity [m/s], angular velocity (inertial) [rad/s].
+    cage_r : ndarray (3, 3)
+        Cage rotation matrix, body -> inertial.
+    pocket_cos, pocket_sin : float
+        Cosine and sine of the pocket's azimuth in the cage frame [-].
+    half_diameter, clearance : float
+        D/2 and the pocket's diametral clearance [m].
+    stiffness, damping, friction, reg_speed : float
+        K [N/m^1.5], Hunt-Crossley coefficient [s/m], μ [-], v_reg [m/s].
+    force, moment_ball, moment_cage : ndarray (3,)
+        Output: force on the ball [N]; moments on the ball about its centre and on the cage
+        about its centre [N·m] (the cage receives -force).
+
+    Returns
+    -------
+    float
+        Normal load [N] (0 without contact).
+    """
+    for i in range(3):
+        force[i] = 0.0
+        moment_ball[i] = 0.0
+        moment_cage[i] = 0.0
+    # Ball centre in cage axes, relative to the pocket centre on the pitch circle.
+    rx = ball_pos[0] - cage_pos[0]
+    ry = ball_pos[1] - cage_pos[1]
+    rz = ball_pos[2] - cage_pos[2]
+    bx = cage_r[0, 0] * rx + cage_r[1, 0] * ry + cage_r[2, 0] * rz
+    by = cage_r[0, 1] * rx + cage_r[1, 1] * ry + cage_r[2, 1] * rz
+    bz = cage_r[0, 2] * rx + cage_r[1, 2] * ry + cage_r[2, 2] * rz
+    ay = -pocket_sin
+    az = pocket_cos
+    along = by * ay + bz * az
+    px = bx
+    py = by - along * ay
+    pz = bz - along * az
+    dist = math.sqrt(px * px + py * py + pz * pz)
+    delta = dist - 0.5 * clearance
+    if delta <= 0.0:
+        return 0.0
+    # Outward normal (pocket axis -> ball centre), inertial frame.
+    nbx = px / dist
+    nby = py / dist
+    nbz = pz / dist
+    n0 = cage_r[0, 0] * nbx + cage_r[0, 1] * nby + cage_r[0, 2] * nbz
+    n1 = cage_r[1, 0] * nbx + cage_r[1, 1] * nby + cage_r[1, 2] * nbz
+    n2 = cage_r[2, 0] * nbx + cage_r[2, 1] * nby + cage_r[2, 2] * nbz
+    # Pocket-wall velocity at the ball centre (cage rigid motion).
+    w0, w1, w2 = cross(cage_omega[0], cage_omega[1], cage_omega[2], rx, ry, rz)
+    rel0 = ball_vel[0] - cage_vel[0] - w0
+    rel1 = ball_vel[1] - cage_vel[1] - w1
+    rel2 = ball_vel[2] - cage_vel[2] - w2
+    rate = rel0 * n0 + rel1 * n1 + rel2 * n2
+    load = stiffness * delta**1.5 * (1.0 + damping * rate)
+    if load < 0.0:
+        load = 0.0
+    f0 = -load * n0
+    f1 = -load * n1
+    f2 = -load * n2
+    # The normal force acts along a line through the ball centre: the cage's moment uses it.
+    c0, c1, c2 = cross(rx, ry, rz, -f0, -f1, -f2)
+    moment_cage[0] = c0
+    moment_cage[1] = c1
+    moment_cage[2] = c2
+    if friction > 0.0:
+        # Contact point on the ball surface, and the sliding velocity there.
+        l0 = half_diameter * n0
+        l1 = half_diameter * n1
+        l2 = half_diameter * n2
+        s0, s1, s2 = cross(ball_omega[0], ball_omega[1], ball_omega[2], l0, l1, l2)
+        k0, k1, k2 = cross(cage_omega[0], cage_omega[1], cage_omega[2], rx + l0, ry + l1,
+                           rz + l2)
+        v0 = ball_vel[0] + s0 - cage_vel[0] - k0
+        v1 = ball_vel[1] + s1 - cage_vel[1] - k1
+        v2 = ball_vel[2] + s2 - cage_vel[2] - k2
+        vn = v0 * n0 + v1 * n1 + v2 * n2
+        v0 -= vn * n0
+        v1 -= vn * n1
+        v2 -= vn * n2
+        scale = -friction * load / math.sqrt(v0 * v0 + v1 * v1 + v2 * v2 + reg_speed * reg_speed)
+        g0 = scale * v0
+        g1 = scale * v1
+        g2 = scale * v2
+        f0 += g0
+        f1 += g1
+        f2 += g2
+        m0, m1, m2 = cross(l0, l1, l2, g0, g1, g2)
+        moment_ball[0] = m0
+        moment_ball[1] = m1
+        moment_ball[2] = m2
+        e0, e1, e2 = cross(rx + l0, ry + l1, rz + l2, -g0, -g1, -g2)
+        moment_cage[0] += e0
+        moment_cage[1] += e1
+        moment_cage[2] += e2
+    force[0] = f0
+    force[1] = f1
+    force[2] = f2
+    return load
+
+
+@njit(cache=True)
+def guide_contact(cage_pos, cage_vel, cage_omega, land_pos, land_vel, land_spin,
+                  guide_radius, clearance, stiffness, damping, friction, reg_speed, outer,
+                  force, moment):
+    """Cage against its guiding land (a rigid cylinder, axis x), linear spring and friction.
+
+    Contact when the cage centre is more than half the diametral clearance off the land's
+    axis; the contact point is on the cage rim at ``guide_radius`` (on the side of the offset
+    for an outer land, opposite it for an inner land).
+
+    Returns
+    -------
+    float
+        Normal load [N]; ``force`` and ``moment`` receive the force on the cage [N] and its
+        moment about the cage centre [N·m]; the land receives -force.
+    """
+    for i in range(3):
+        force[i] = 0.0
+        moment[i] = 0.0
+    ey = cage_pos[1] - land_pos[1]
+    ez = cage_pos[2] - land_pos[2]
+    offset = math.sqrt(ey * ey + ez * ez)
+    delta = offset - 0.5 * clearance
+    if delta <= 0.0:
+        return 0.0
+    uy = ey / offset
+    uz = ez / offset
+    rate = (cage_vel[1] - land_vel[1]) * uy + (cage_vel[2] - land_vel[2]) * uz
+    load = stiffness * delta + damping * rate
+    if load < 0.0:
+        load = 0.0
+    side = 1.0 if outer else -1.0
+    ly = side * guide_radius * uy
+    lz = side * guide_radius * uz
+    force[1] = -load * uy
+    force[2] = -load * uz
+    if friction > 0.0:
+        c0, c1, c2 = cross(cage_omega[0], cage_omega[1], cage_omega[2], 0.0, ly, lz)
+        # Land surface velocity at the contact point (an inner land turns with its ring).
+        px = cage_pos[0] - land_pos[0]
+        py = cage_pos[1] + ly - land_pos[1]
+        pz = cage_pos[2] + lz - land_pos[2]
+        q0, q1, q2 = cross(land_spin, 0.0, 0.0, px, py, pz)
+        v0 = cage_vel[0] + c0 - land_vel[0] - q0
+        v1 = cage_vel[1] + c1 - land_vel[1] - q1
+        v2 = cage_vel[2] + c2 - land_vel[2] - q2
+        vn = v1 * uy + v2 * uz
+        v1 -= vn * uy
+        v2 -= vn * uz
+        scale = -friction * load / math.sqrt(v0 * v0 + v1 * v1 + v2 * v2 + reg_speed * reg_speed)
+        force[0] += scale * v0
+        force[1] += scale * v1
+        force[2] += scale * v2
+        m0, m1, m2 = cross(0.0, ly, lz, scale * v0, scale * v1, scale * v2)
+        moment[0] = m0
+        moment[1] = m1
+        moment[2] = m2
+    return load
+
+
+# ---------------------------------------------------------------------------------------------
+# Right-hand side of the bearing model
+# ---------------------------------------------------------------------------------------------
+@njit(cache=True)
+def bearing_rhs(t, y, p, work, dydt):
+    """dy/dt of the whole bearing: balls (6 DOF each), cage (6 DOF), inner ring, housing.
+
+    Newton's and Euler's equations for every body; ball angular momentum in inertial axes
+    (isotropic inertia), the cage's in its body axes. Centrifugal and gyroscopic effects are
+    not added: they arise from these equations. The inner ring turns at the prescribed speed
+    and translates under the applied loads; the outer ring moves with the 2-DOF housing
+    (paper Eq. 17). The housing's displacement, velocity and acceleration drive the analog
+    anti-alias filter states. See the S_*, P_*, W_* layout constants.
+    """
+    z = int(p[P_BALLS])
+    d = p[P_BALL_DIAMETER]
+    dm = p[P_PITCH_DIAMETER]
+    half = 0.5 * d
+    m_ball = p[P_BALL_MASS]
+    j_ball = p[P_BALL_INERTIA]
+    omega_i = p[P_SHAFT_SPEED]
+    n_strips = int(p[P_STRIPS])
+    law = int(p[P_TRACTION_LAW])
+    law_c = p[P_TRACTION_C0:P_TRACTION_C0 + 2]
+    for i in range(dydt.shape[0]):
+        dydt[i] = 0.0
+
+    ring_pos = y[S_RING_POS:S_RING_POS + 3]
+    ring_vel = y[S_RING_VEL:S_RING_VEL + 3]
+    housing_pos = work[W_HOUSING_POS:W_HOUSING_POS + 3]
+    housing_vel = work[W_HOUSING_VEL:W_HOUSING_VEL + 3]
+    housing_pos[0] = 0.0
+    housing_pos[1] = y[S_HOUSING_POS]
+    housing_pos[2] = y[S_HOUSING_POS + 1]
+    housing_vel[0] = 0.0
+    housing_vel[1] = y[S_HOUSING_VEL]
+    housing_vel[2] = y[S_HOUSING_VEL + 1]
+    cage_pos = y[S_CAGE_POS:S_CAGE_POS + 3]
+    cage_vel = y[S_CAGE_VEL:S_CAGE_VEL + 3]
+    cage_q = y[S_CAGE_QUAT:S_CAGE_QUAT + 4]
+    cage_wb = y[S_CAGE_OMEGA:S_CAGE_OMEGA + 3]
+    cage_r = work[W_CAGE_R:W_CAGE_R + 9].reshape((3, 3))
+    q_unit = work[W_CAGE_QUAT_UNIT:W_CAGE_QUAT_UNIT + 4]
+    qn = math.sqrt(cage_q[0] ** 2 + cage_q[1] ** 2 + cage_q[2] ** 2 + cage_q[3] ** 2)
+    for i in range(4):
+        q_unit[i] = cage_q[i] / qn  # within a step the state's quaternion drifts off unit
+    quat_to_matrix(q_unit, cage_r)
+    cage_w = work[W_CAGE_OMEGA:W_CAGE_OMEGA + 3]
+    for i in range(3):
+        cage_w[i] = (cage_r[i, 0] * cage_wb[0] + cage_r[i, 1] * cage_wb[1]
+                     + cage_r[i, 2] * cage_wb[2])
+
+    force = work[W_FORCE:W_FORCE + 3]
+    moment = work[W_MOMENT:W_MOMENT + 3]
+    diag_i = work[W_DIAG_INNER:W_DIAG_INNER + CONTACT_DIAG_SIZE]
+    diag_o = work[W_DIAG_OUTER:W_DIAG_OUTER + CONTACT_DIAG_SIZE]
+
+    ring_f0 = p[P_AXIAL_LOAD]
+    ring_f1 = 0.0
+    ring_f2 = -p[P_RADIAL_LOAD]
+    house_f1 = 0.0
+    house_f2 = 0.0
+    cage_f0 = 0.0
+    cage_f1 = 0.0
+    cage_f2 = 0.0
+    cage_m0 = 0.0
+    cage_m1 = 0.0
+    cage_m2 = 0.0
+    cage_moment = work[W_POCKET_MOMENT:W_POCKET_MOMENT + 3]
+    for j in range(z):
+        o = S_BALLS + BALL_STRIDE * j
+        bp = y[o + B_POS:o + B_POS + 3]
+        bv = y[o + B_VEL:o + B_VEL + 3]
+        bq = y[o + B_QUAT:o + B_QUAT + 4]
+        bw = y[o + B_OMEGA:o + B_OMEGA + 3]
+        fb0 = 0.0
+        fb1 = 0.0
+        fb2 = 0.0
+        mb0 = 0.0
+        mb1 = 0.0
+        mb2 = 0.0
+        if race_contact(bp, bv, bw, ring_pos, ring_vel, omega_i, p[P_INNER_GROOVE_AXIAL],
+                        p[P_INNER_GROOVE_RADIUS], p[P_INNER_GROOVE_FACTOR], d, dm, RACE_INNER,
+                        p[P_INNER_STIFFNESS], p[P_RACE_DAMPING], p[P_INNER_COMPLIANCE],
+                        n_strips, law, law_c, False, force, moment, diag_i):
+            fb0 += force[0]
+            fb1 += force[1]
+            fb2 += force[2]
+            mb0 += moment[0]
+            mb1 += moment[1]
+            mb2 += moment[2]
+            ring_f0 -= force[0]
+            ring_f1 -= force[1]
+            ring_f2 -= force[2]
+        if race_contact(bp, bv, bw, housing_pos, housing_vel, 0.0, p[P_OUTER_GROOVE_AXIAL],
+                        p[P_OUTER_GROOVE_RADIUS], p[P_OUTER_GROOVE_FACTOR], d, dm, RACE_OUTER,
+                        p[P_OUTER_STIFFNESS], p[P_RACE_DAMPING], p[P_OUTER_COMPLIANCE],
+                        n_strips, law, law_c, False, force, moment, diag_o):
+            fb0 += force[0]
+            fb1 += force[1]
+            fb2 += force[2]
+            mb0 += moment[0]
+            mb1 += moment[1]
+            mb2 += moment[2]
+            house_f1 -= force[1]
+            house_f2 -= force[2]
+        if pocket_contact(bp, bv, bw, cage_pos, cage_vel, cage_w, cage_r,
+                          p[P_POCKET_AZIMUTH + z + j], p[P_POCKET_AZIMUTH + 2 * z + j], half,
+                          p[P_POCKET_CLEARANCE],
+                          p[P_POCKET_STIFFNESS], p[P_POCKET_DAMPING], p[P_POCKET_FRICTION],
+                          p[P_FRICTION_REG_SPEED], force, moment, cage_moment) > 0.0:
+            fb0 += force[0]
+            fb1 += force[1]
+            fb2 += force[2]
+            mb0 += moment[0]
+            mb1 += moment[1]
+            mb2 += moment[2]
+            cage_f0 -= force[0]
+            cage_f1 -= force[1]
+            cage_f2 -= force[2]
+            cage_m0 += cage_moment[0]
+            cage_m1 += cage_moment[1]
+            cage_m2 += cage_moment[2]
+        dydt[o + B_POS] = bv[0]
+        dydt[o + B_POS + 1] = bv[1]
+        dydt[o + B_POS + 2] = bv[2]
+        dydt[o + B_VEL] = fb0 / m_ball
+        dydt[o + B_VEL + 1] = fb1 / m_ball
+        dydt[o + B_VEL + 2] = fb2 / m_ball
+        quat_derivative_inertial(bq, bw[0], bw[1], bw[2], dydt[o + B_QUAT:o + B_QUAT + 4])
+        dydt[o + B_OMEGA] = mb0 / j_ball
+        dydt[o + B_OMEGA + 1] = mb1 / j_ball
+        dydt[o + B_OMEGA + 2] = mb2 / j_ball
+
+    guide = int(p[P_GUIDE])
+    if guide != GUIDE_NONE:
+        outer = guide == GUIDE_OUTER
+        land_pos = housing_pos if outer else ring_pos
+        land_vel = housing_vel if outer else ring_vel
+        land_spin = 0.0 if outer else omega_i
+        if guide_contact(cage_pos, cage_vel, cage_w, land_pos, land_vel, land_spin,
+                         p[P_GUIDE_RADIUS], p[P_GUIDE_CLEARANCE], p[P_GUIDE_STIFFNESS],
+                         p[P_GUIDE_DAMPING], p[P_GUIDE_FRICTION], p[P_FRICTION_REG_SPEED],
+                         outer, force, moment) > 0.0:
+            cage_f0 += force[0]
+            cage_f1 += force[1]
+            cage_f2 += force[2]
+            cage_m0 += moment[0]
+            cage_m1 += moment[1]
+            cage_m2 += moment[2]
+            if outer:
+                house_f1 -= force[1]
+                house_f2 -= force[2]
+            else:
+                ring_f0 -= force[0]
+                ring_f1 -= force[1]
+                ring_f2 -= force[2]
+
+    # Inner ring: translation under the loads; rotation prescribed.
+    m_ring = p[P_RING_MASS]
+    for i in range(3):
+        dydt[S_RING_POS + i] = ring_vel[i]
+    dydt[S_RING_VEL] = ring_f0 / m_ring
+    dydt[S_RING_VEL + 1] = ring_f1 / m_ring
+    dydt[S_RING_VEL + 2] = ring_f2 / m_ring
+    dydt[S_RING_ANGLE] = omega_i
+
+    # Housing, paper Eq. 17.
+    m_h = p[P_HOUSING_MASS]
+    k_h = p[P_HOUSING_STIFFNESS]
+    c_h = p[P_HOUSING_DAMPING]
+    acc_y = (house_f1 - c_h * housing_vel[1] - k_h * housing_pos[1]) / m_h
+    acc_z = (house_f2 - c_h * housing_vel[2] - k_h * housing_pos[2]) / m_h
+    dydt[S_HOUSING_POS] = housing_vel[1]
+    dydt[S_HOUSING_POS + 1] = housing_vel[2]
+    dydt[S_HOUSING_VEL] = acc_y
+    dydt[S_HOUSING_VEL + 1] = acc_z
+    work[W_HOUSING_ACCEL] = acc_y
+    work[W_HOUSING_ACCEL + 1] = acc_z
+
+    # Cage: Newton in inertial axes, Euler in body axes (axisymmetric ring).
+    m_c = p[P_CAGE_MASS]
+    for i in range(3):
+        dydt[S_CAGE_POS + i] = cage_vel[i]
+    dydt[S_CAGE_VEL] = cage_f0 / m_c
+    dydt[S_CAGE_VEL + 1] = cage_f1 / m_c
+    dydt[S_CAGE_VEL + 2] = cage_f2 / m_c
+    mbx = cage_r[0, 0] * cage_m0 + cage_r[1, 0] * cage_m1 + cage_r[2, 0] * cage_m2
+    mby = cage_r[0, 1] * cage_m0 + cage_r[1, 1] * cage_m1 + cage_r[2, 1] * cage_m2
+    mbz = cage_r[0, 2] * cage_m0 + cage_r[1, 2] * cage_m1 + cage_r[2, 2] * cage_m2
+    i_ax = p[P_CAGE_INERTIA_AXIAL]
+    i_di = p[P_CAGE_INERTIA_DIAMETRAL]
+    wx, wy, wz = cage_wb[0], cage_wb[1], cage_wb[2]
+    # ω × (I ω) with I = diag(i_ax, i_di, i_di)
+    gx, gy, gz = cross(wx, wy, wz, i_ax * wx, i_di * wy, i_di * wz)
+    dydt[S_CAGE_OMEGA] = (mbx - gx) / i_ax
+    dydt[S_CAGE_OMEGA + 1] = (mby - gy) / i_di
+    dydt[S_CAGE_OMEGA + 2] = (mbz - gz) / i_di
+    quat_derivative_body(cage_q, wx, wy, wz, dydt[S_CAGE_QUAT:S_CAGE_QUAT + 4])
+
+    # Analog anti-alias filter: per channel, FILTER_ORDER/2 second-order Butterworth sections
+    # in cascade, states (x, v) scaled so that x' = ω_c·v, v' = ω_c·(u - x - 2ζ·v).
+    omega_c = p[P_FILTER_OMEGA]
+    for ch in range(N_CHANNELS):
+        if ch == 0:
+            u = housing_pos[1]
+        elif ch == 1:
+            u = housing_pos[2]
+        elif ch == 2:
+            u = housing_vel[1]
+        elif ch == 3:
+            u = housing_vel[2]
+        elif ch == 4:
+            u = acc_y
+        else:
+            u = acc_z
+        base = S_FILTER + FILTER_ORDER * ch
+        for sec in range(FILTER_ORDER // 2):
+            xs = y[base + 2 * sec]
+            vs = y[base + 2 * sec + 1]
+            zeta = p[P_FILTER_ZETA + sec]
+            dydt[base + 2 * sec] = omega_c * vs
+            dydt[base + 2 * sec + 1] = omega_c * (u - xs - 2.0 * zeta * vs)
+            u = xs
+
+
+@njit(cache=True)
+def renormalise_quaternions(t, y, p):
+    """Post-step projection: scale every quaternion (cage and balls) back to unit length."""
+    z = int(p[P_BALLS])
+    _normalise4(y, S_CAGE_QUAT)
+    for j in range(z):
+        _normalise4(y, S_BALLS + BALL_STRIDE * j + B_QUAT)
+
+
+@njit(cache=True)
+def _normalise4(y, o):
+    n = math.sqrt(y[o] ** 2 + y[o + 1] ** 2 + y[o + 2] ** 2 + y[o + 3] ** 2)
+    for i in range(4):
+        y[o + i] /= n
+
+
+# ---------------------------------------------------------------------------------------------
+# Observed quantities at the output samples
+# ---------------------------------------------------------------------------------------------
+O_CHANNELS = 0  # 6: anti-aliased housing y, z displacement [m], velocity [m/s], accel [m/s²]
+O_CAGE_SPEED = 6  # cage angular speed about x [rad/s]
+O_CAGE_ANGLE = 7  # cage rotation angle about x, wrapped to (-π, π] [rad]
+O_RING_ANGLE = 8  # inner-ring rotation angle [rad]
+O_RING_POS = 9  # 3: inner-ring centre [m]
+O_BALLS = 12
+OB_LOAD_INNER = 0
+OB_LOAD_OUTER = 1
+OB_ALPHA_INNER = 2
+OB_ALPHA_OUTER = 3
+OB_BETA = 4  # angle between the ball's spin axis (in its orbiting frame) and the bearing axis
+OB_AZIMUTH = 5  # orbital position ψ, wrapped to (-π, π] [rad]
+OB_ORBITAL_SPEED = 6  # dψ/dt [rad/s]
+OB_SPIN_SPEED = 7  # |ω_ball - ψ'·e_x| [rad/s]
+OB_SLIP_INNER = 8  # 6: v_x at A1, Ok, A2 then v_y at A1, Ok, A2 [m/s]
+OB_SLIP_OUTER = 14  # 6
+OB_CENTRES_INNER = 20  # rolling centres
+OB_CENTRES_OUTER = 21
+OB_ELLIPSE_INNER = 22  # 3: a, b [m], p_max [Pa]
+OB_ELLIPSE_OUTER = 25  # 3
+OB_STRIDE = 28
+
+
+def observe_size(balls: int) -> int:
+    """Number of observed quantities per output sample."""
+    return O_BALLS + OB_STRIDE * balls
+
+
+@njit(cache=True)
+def bearing_observe(t, y, p, work, out):
+    """Write the observed quantities of state y into one output row (see the O_* layout)."""
+    z = int(p[P_BALLS])
+    d = p[P_BALL_DIAMETER]
+    dm = p[P_PITCH_DIAMETER]
+    omega_i = p[P_SHAFT_SPEED]
+    n_strips = int(p[P_STRIPS])
+    law = int(p[P_TRACTION_LAW])
+    law_c = p[P_TRACTION_C0:P_TRACTION_C0 + 2]
+    sections = FILTER_ORDER // 2
+    for ch in range(N_CHANNELS):
+        out[O_CHANNELS + ch] = y[S_FILTER + FILTER_ORDER * ch + 2 * (sections - 1)]
+    q = y[S_CAGE_QUAT:S_CAGE_QUAT + 4]
+    cage_r = work[W_CAGE_R:W_CAGE_R + 9].reshape((3, 3))
+    q_unit = work[W_CAGE_QUAT_UNIT:W_CAGE_QUAT_UNIT + 4]
+    qn = math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
+    for i in range(4):
+        q_unit[i] = q[i] / qn
+    quat_to_matrix(q_unit, cage_r)
+    wb = y[S_CAGE_OMEGA:S_CAGE_OMEGA + 3]
+    out[O_CAGE_SPEED] = cage_r[0, 0] * wb[0] + cage_r[0, 1] * wb[1] + cage_r[0, 2] * wb[2]
+    # Rotation about x: where the cage's body y axis points in the inertial y-z plane.
+    out[O_CAGE_ANGLE] = math.atan2(cage_r[2, 1], cage_r[1, 1])
+    out[O_RING_ANGLE] = y[S_RING_ANGLE]
+    for i in range(3):
+        out[O_RING_POS + i] = y[S_RING_POS + i]
+    ring_pos = y[S_RING_POS:S_RING_POS + 3]
+    ring_vel = y[S_RING_VEL:S_RING_VEL + 3]
+    housing_pos = work[W_HOUSING_POS:W_HOUSING_POS + 3]
+    housing_vel = work[W_HOUSING_VEL:W_HOUSING_VEL + 3]
+    housing_pos[0] = 0.0
+    housing_pos[1] = y[S_HOUSING_POS]
+    housing_pos[2] = y[S_HOUSING_POS + 1]
+    housing_vel[0] = 0.0
+    housing_vel[1] = y[S_HOUSING_VEL]
+    housing_vel[2] = y[S_HOUSING_VEL + 1]
+    force = work[W_FORCE:W_FORCE + 3]
+    moment = work[W_MOMENT:W_MOMENT + 3]
+    diag_i = work[W_DIAG_INNER:W_DIAG_INNER + CONTACT_DIAG_SIZE]
+    diag_o = work[W_DIAG_OUTER:W_DIAG_OUTER + CONTACT_DIAG_SIZE]
+    for j in range(z):
+        o = S_BALLS + BALL_STRIDE * j
+        ob = O_BALLS + OB_STRIDE * j
+        bp = y[o + B_POS:o + B_POS + 3]
+        bv = y[o + B_VEL:o + B_VEL + 3]
+        bw = y[o + B_OMEGA:o + B_OMEGA + 3]
+        race_contact(bp, bv, bw, ring_pos, ring_vel, omega_i, p[P_INNER_GROOVE_AXIAL],
+                     p[P_INNER_GROOVE_RADIUS], p[P_INNER_GROOVE_FACTOR], d, dm, RACE_INNER,
+                     p[P_INNER_STIFFNESS], p[P_RACE_DAMPING], p[P_INNER_COMPLIANCE], n_strips,
+                     law, law_c, True, force, moment, diag_i)
+        race_contact(bp, bv, bw, housing_pos, housing_vel, 0.0, p[P_OUTER_GROOVE_AXIAL],
+                     p[P_OUTER_GROOVE_RADIUS], p[P_OUTER_GROOVE_FACTOR], d, dm, RACE_OUTER,
+                     p[P_OUTER_STIFFNESS], p[P_RACE_DAMPING], p[P_OUTER_COMPLIANCE], n_strips,
+                     law, law_c, True, force, moment, diag_o)
+        out[ob + OB_LOAD_INNER] = diag_i[1]
+        out[ob + OB_LOAD_OUTER] = diag_o[1]
+        out[ob + OB_ALPHA_INNER] = diag_i[2]
+        out[ob + OB_ALPHA_OUTER] = diag_o[2]
+        ry = bp[1] - housing_pos[1]
+        rz = bp[2] - housing_pos[2]
+        r2 = ry * ry + rz * rz
+        out[ob + OB_AZIMUTH] = math.atan2(-ry, rz)
+        psi_dot = (ry * (bv[2] - housing_vel[2]) - rz * (bv[1] - housing_vel[1])) / r2
+        out[ob + OB_ORBITAL_SPEED] = psi_dot
+        wx = bw[0] - psi_dot
+        spin = math.sqrt(wx * wx + bw[1] * bw[1] + bw[2] * bw[2])
+        out[ob + OB_SPIN_SPEED] = spin
+        out[ob + OB_BETA] = math.acos(min(abs(wx) / spin, 1.0)) if spin > 0.0 else 0.0
+        for k in range(6):
+            out[ob + OB_SLIP_INNER + k] = diag_i[12 + k]
+            out[ob + OB_SLIP_OUTER + k] = diag_o[12 + k]
+        out[ob + OB_CENTRES_INNER] = diag_i[18]
+        out[ob + OB_CENTRES_OUTER] = diag_o[18]
+        for k in range(3):
+            out[ob + OB_ELLIPSE_INNER + k] = diag_i[3 + k]
+            out[ob + OB_ELLIPSE_OUTER + k] = diag_o[3 + k]

@@ -206,13 +206,9 @@ class _BallModel:
         self.inertia = bearing.ball_inertia_kg_m2
         self.ro_i = (g.inner_groove_factor - 0.5) * self.d  # |c_i - b| at touching
         self.ro_o = (g.outer_groove_factor - 0.5) * self.d
-        a0 = g.contact_angle_rad
-        quarter_clearance = 0.25 * g.radial_clearance_m
-        half_pitch = 0.5 * g.pitch_diameter_m
-        self.c_o = np.array([-self.ro_o * math.sin(a0),
-                             half_pitch - self.ro_o * math.cos(a0) + quarter_clearance])
-        self.c_i0 = np.array([self.ro_i * math.sin(a0),
-                              half_pitch + self.ro_i * math.cos(a0) - quarter_clearance])
+        inner_locus, outer_locus = g.groove_centre_loci()
+        self.c_o = np.array(outer_locus)
+        self.c_i0 = np.array(inner_locus)
         self.psi = azimuth_rad
         self.er_y = -np.sin(azimuth_rad)
         self.er_z = np.cos(azimuth_rad)

@@ -62,7 +62,7 @@ def test_contact_kernel_matches_numpy_twin(race):
             state = (state[0] - 1.2e-5 * np.array([math.sin(0.35), 0, 0]), *state[1:])
         damping = 0.5
         hit = K.race_contact(*state[:3], state[3], state[4], spin, gx, gr, f, d, dm, code, k,
-                             damping, eta, 15, K.TRACTION_NIU2017, LAW, force, moment, diag)
+                             damping, eta, 15, K.TRACTION_NIU2017, LAW, True, force, moment, diag)
         ref = naive.race_contact(*state[:3], state[3], state[4], spin, gx, gr, f, d, dm, race,
                                  k, damping, eta, 15, 0.08, 1.0)
         assert hit == (ref is not None)
@@ -110,7 +110,8 @@ def test_pure_rolling_has_no_slip_at_the_contact_centre():
         gr = dm / 2 - sign * ((f - 0.5) * d + 1e-6)  # 1 µm approach
         force, moment, diag = K.empty_contact_outputs()
         assert K.race_contact(ball, vel, omega, zero, zero, spin, 0.0, gr, f, d, dm, code,
-                              1e9, 0.0, 4e-12, 11, K.TRACTION_NIU2017, LAW, force, moment, diag)
+                              1e9, 0.0, 4e-12, 11, K.TRACTION_NIU2017, LAW, True, force, moment,
+                              diag)
         assert abs(diag[16]) < 1e-9 * omega_i * d  # v_y at Ok
         assert abs(diag[13]) < 1e-12  # no gyroscopic slip without a tilted spin axis
         # Spin-free (α = 0): the slip across the ellipse is symmetric, v_y(A1) = v_y(A2).

@@ -1,0 +1,355 @@
+"""The dynamic model's parameters and initial state, packed into the kernels' flat arrays.
+
+:func:`build_parameters` turns a :class:`~simcore.bearing.Bearing`, an :class:`OperatingPoint`
+and :class:`ModelOptions` into the float64 parameter vector of :func:`simcore.kernels.bearing_rhs`
+(layout: the ``P_*`` constants there). :func:`initial_state` starts every body from the
+Jones-Harris quasi-static solution and the race-control kinematic speeds, so that the start-up
+transient is short.
+
+Values the bearing file does not hold (ring and cage masses, cage-land stiffness) are estimated
+from the geometry by the formulas documented on :class:`ModelOptions` and may be overridden.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from simcore import kernels as K
+from simcore.bearing import Bearing
+from simcore.errors import InputError
+from simcore.hertz import Curvature, compliance, load_deflection_constant, solve_contact
+from simcore.quasistatic import QuasiStaticResult, solve_quasistatic
+
+TRACTION_LAWS = {"niu2017": K.TRACTION_NIU2017, "coulomb": K.TRACTION_COULOMB}
+GUIDE_CODES = {"ball": K.GUIDE_NONE, "outer": K.GUIDE_OUTER, "inner": K.GUIDE_INNER}
+#: Cut-off of the analog anti-alias filter as a fraction of the output sample rate.
+ANTI_ALIAS_FRACTION = 0.4
+
+
+@dataclass(frozen=True)
+class OperatingPoint:
+    """Operating condition: inner ring turning, outer ring fixed in the housing.
+
+    Attributes
+    ----------
+    speed_rpm : float
+        Inner-ring speed [rpm].
+    axial_load_n : float
+        Axial load on the inner ring, along +x [N].
+    radial_load_n : float
+        Radial load on the inner ring, towards azimuth 180° (-z) [N].
+    """
+
+    speed_rpm: float
+    axial_load_n: float
+    radial_load_n: float
+
+    def __post_init__(self):
+        for key in ("speed_rpm", "axial_load_n", "radial_load_n"):
+            value = getattr(self, key)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
+                raise InputError(f"{key.replace('_', '-')}: must be a finite number >= 0 "
+                                 f"(got {value!r})")
+
+    @property
+    def shaft_speed_rad_s(self) -> float:
+        """Inner-ring angular speed [rad/s]."""
+        return self.speed_rpm * 2.0 * math.pi / 60.0
+
+
+@dataclass(frozen=True)
+class ModelOptions:
+    """Switches and the parameters the bearing file does not hold.
+
+    Attributes
+    ----------
+    traction_law : {"niu2017", "coulomb"}
+        Ball-race traction law: the paper's Eq. 18 μ = μ_max·min(u/u_sat, 1), or a
+        regularised Coulomb law μ_max·u/sqrt(u² + u_sat²).
+    traction_max : float
+        μ_max [-] (paper: 0.08).
+    traction_saturation_speed_m_s : float
+        u_sat [m/s] (paper: 1).
+    strips : int
+        Strips across each contact ellipse for the traction integral; 0 switches ball-race
+        traction off.
+    race_damping_s_m : float
+        Hunt-Crossley coefficient λ of the ball-race contacts, Q = K·δ^1.5·(1 + λ·dδ/dt) [s/m].
+        The default 0.5 s/m gives a ball-race vibration mode a damping ratio of about 5%
+        (ζ ≈ λ·sqrt(Q·δ/(6·m_ball)) at 190 N); 0 switches it off.
+    pocket_friction, guide_friction : float
+        Friction coefficients of the ball-pocket and cage-land contacts (paper: 0.1).
+    friction_regularisation_m_s : float
+        Sliding speed below which Coulomb friction is smoothed [m/s].
+    pocket_damping_s_m : float
+        Hunt-Crossley coefficient of the pocket contacts [s/m].
+    guide_damping_ratio : float
+        Damping ratio of the cage-land contact against the cage mass [-].
+    inner_ring_mass_kg : float or None
+        Mass of the inner ring with its share of the shaft; None estimates the ring alone as a
+        steel annulus from d_m/2 - 1.25·D to d_m/2 - 0.35·D, 1.3·D wide.
+    cage_mass_kg : float or None
+        None estimates the cage as an annulus from d_m/2 - 0.35·D to the guiding land
+        (d_m/2 + 0.35·D less half the guide clearance), 1.25·D wide, less the pockets.
+    race_control : {"outer", "inner"}
+        Hypothesis of the quasi-static start (initial conditions only).
+    """
+
+    traction_law: str = "niu2017"
+    traction_max: float = 0.08
+    traction_saturation_speed_m_s: float = 1.0
+    strips: int = 11
+    race_damping_s_m: float = 0.5
+    pocket_friction: float = 0.1
+    guide_friction: float = 0.1
+    friction_regularisation_m_s: float = 1e-3
+    pocket_damping_s_m: float = 0.5
+    guide_damping_ratio: float = 0.1
+    inner_ring_mass_kg: float | None = None
+    cage_mass_kg: float | None = None
+    race_control: str = "outer"
+
+    def __post_init__(self):
+        if self.traction_law not in TRACTION_LAWS:
+            raise InputError(f"traction_law: must be one of {', '.join(TRACTION_LAWS)} "
+                             f"(got {self.traction_law!r})")
+        if not (isinstance(self.strips, int) and 0 <= self.strips <= 201):
+            raise InputError(f"strips: must be an integer in [0, 201] (got {self.strips!r})")
+
+
+@dataclass(frozen=True)
+class CageGeometry:
+    """Estimated cage ring dimensions [m], mass [kg] and inertia [kg·m²]."""
+
+    inner_radius_m: float
+    outer_radius_m: float
+    width_m: float
+    mass_kg: float
+    inertia_axial_kg_m2: float
+    inertia_diametral_kg_m2: float
+    guide_radius_m: float
+
+
+def cage_geometry(bearing: Bearing, mass_kg: float | None = None) -> CageGeometry:
+    """Cage ring estimate (see :class:`ModelOptions`)."""
+    g = bearing.geometry
+    d, half_pitch = g.ball_diameter_m, 0.5 * g.pitch_diameter_m
+    clearance = bearing.cage.guide_clearance_m
+    r_out = half_pitch + 0.35 * d
+    r_in = half_pitch - 0.35 * d
+    if bearing.cage.guided_on == "outer":
+        r_out -= 0.5 * clearance
+    elif bearing.cage.guided_on == "inner":
+        r_in += 0.5 * clearance
+    width = 1.25 * d
+    volume = math.pi * (r_out**2 - r_in**2) * width - g.balls * math.pi * (0.5 * d) ** 2 * (
+        r_out - r_in)
+    mass = bearing.materials.cage.density_kg_m3 * volume if mass_kg is None else mass_kg
+    r2 = r_out**2 + r_in**2
+    guide_radius = r_in if bearing.cage.guided_on == "inner" else r_out
+    return CageGeometry(r_in, r_out, width, mass, 0.5 * mass * r2,
+                        mass * (3.0 * r2 + width**2) / 12.0, guide_radius)
+
+
+def inner_ring_mass(bearing: Bearing) -> float:
+    """Estimated inner-ring mass [kg] (see :class:`ModelOptions`)."""
+    g = bearing.geometry
+    d, half_pitch = g.ball_diameter_m, 0.5 * g.pitch_diameter_m
+    r_land, r_bore = half_pitch - 0.35 * d, half_pitch - 1.25 * d
+    return bearing.materials.inner_ring.density_kg_m3 * math.pi * (r_land**2 - r_bore**2) * (
+        1.3 * d)
+
+
+def pocket_stiffness(bearing: Bearing) -> float:
+    """K of a ball in its cylindrical pocket, Q = K·δ^1.5 [N/m^1.5] (exact Hertz).
+
+    The pocket is a concave cylinder of radius (D + c_p)/2: curvatures 2/D, 2/D for the ball,
+    -2/(D + c_p) and 0 for the pocket.
+    """
+    d = bearing.geometry.ball_diameter_m
+    inv_conformal = 2.0 / d - 2.0 / (d + bearing.cage.pocket_clearance_m)
+    inv_straight = 2.0 / d
+    total = inv_conformal + inv_straight
+    curv = Curvature(total, (inv_straight - inv_conformal) / total, 1.0 / inv_straight,
+                     1.0 / inv_conformal)
+    eta = compliance(bearing.materials.ball, bearing.materials.cage)
+    return solve_contact(0.0, curv, eta, "exact").load_deflection_constant
+
+
+def _mean_loaded_angle(load: np.ndarray, angle: np.ndarray, fallback: float) -> float:
+    total = float(np.sum(load))
+    return float(np.sum(load * angle) / total) if total > 0 else fallback
+
+
+def build_parameters(bearing: Bearing, operating: OperatingPoint, options: ModelOptions,
+                     fs_hz: float, quasistatic: QuasiStaticResult | None = None) -> np.ndarray:
+    """Pack the parameter vector of the dynamic model.
+
+    The Hertz constants K use, per race, the load-weighted mean contact angle of the
+    quasi-static solution: K varies with α only through γ = D·cos α/d_m (0.1% per degree
+    here), and holding it fixed keeps the normal force conservative (the energy invariant).
+
+    Parameters
+    ----------
+    bearing : Bearing
+    operating : OperatingPoint
+    options : ModelOptions
+    fs_hz : float
+        Output sample rate [Hz]; sets the anti-alias filter cut-off (0.4·fs).
+    quasistatic : QuasiStaticResult, optional
+        Reuse a solution of this operating point.
+
+    Returns
+    -------
+    ndarray of float64
+    """
+    g = bearing.geometry
+    if quasistatic is None:
+        quasistatic = solve_quasistatic(bearing, operating.speed_rpm, operating.axial_load_n,
+                                        operating.radial_load_n,
+                                        race_control=options.race_control)
+    p = np.zeros(K.param_size(g.balls))
+    d = g.ball_diameter_m
+    (gi_x, gi_r), (go_x, go_r) = g.groove_centre_loci()
+    alpha_i = _mean_loaded_angle(quasistatic.load_inner_n, quasistatic.alpha_inner_rad,
+                                 g.contact_angle_rad)
+    alpha_o = _mean_loaded_angle(quasistatic.load_outer_n, quasistatic.alpha_outer_rad,
+                                 g.contact_angle_rad)
+    p[K.P_BALLS] = g.balls
+    p[K.P_BALL_DIAMETER] = d
+    p[K.P_PITCH_DIAMETER] = g.pitch_diameter_m
+    p[K.P_INNER_GROOVE_FACTOR] = g.inner_groove_factor
+    p[K.P_OUTER_GROOVE_FACTOR] = g.outer_groove_factor
+    p[K.P_BALL_MASS] = bearing.ball_mass_kg
+    p[K.P_BALL_INERTIA] = bearing.ball_inertia_kg_m2
+    p[K.P_INNER_GROOVE_AXIAL] = gi_x
+    p[K.P_INNER_GROOVE_RADIUS] = gi_r
+    p[K.P_OUTER_GROOVE_AXIAL] = go_x
+    p[K.P_OUTER_GROOVE_RADIUS] = go_r
+    p[K.P_INNER_STIFFNESS] = float(load_deflection_constant(bearing, "inner", alpha_i))
+    p[K.P_OUTER_STIFFNESS] = float(load_deflection_constant(bearing, "outer", alpha_o))
+    p[K.P_INNER_COMPLIANCE] = compliance(bearing.materials.ball, bearing.materials.inner_ring)
+    p[K.P_OUTER_COMPLIANCE] = compliance(bearing.materials.ball, bearing.materials.outer_ring)
+    p[K.P_RACE_DAMPING] = options.race_damping_s_m
+    p[K.P_STRIPS] = options.strips
+    p[K.P_TRACTION_LAW] = TRACTION_LAWS[options.traction_law]
+    p[K.P_TRACTION_C0] = options.traction_max
+    p[K.P_TRACTION_C1] = options.traction_saturation_speed_m_s
+    p[K.P_SHAFT_SPEED] = operating.shaft_speed_rad_s
+    p[K.P_AXIAL_LOAD] = operating.axial_load_n
+    p[K.P_RADIAL_LOAD] = operating.radial_load_n
+    p[K.P_RING_MASS] = (inner_ring_mass(bearing) if options.inner_ring_mass_kg is None
+                        else options.inner_ring_mass_kg)
+    p[K.P_HOUSING_MASS] = bearing.housing.mass_kg
+    p[K.P_HOUSING_STIFFNESS] = bearing.housing.stiffness_n_m
+    p[K.P_HOUSING_DAMPING] = bearing.housing.damping_n_s_m
+    cage = cage_geometry(bearing, options.cage_mass_kg)
+    p[K.P_CAGE_MASS] = cage.mass_kg
+    p[K.P_CAGE_INERTIA_AXIAL] = cage.inertia_axial_kg_m2
+    p[K.P_CAGE_INERTIA_DIAMETRAL] = cage.inertia_diametral_kg_m2
+    p[K.P_POCKET_CLEARANCE] = bearing.cage.pocket_clearance_m
+    p[K.P_POCKET_STIFFNESS] = pocket_stiffness(bearing)
+    p[K.P_POCKET_DAMPING] = options.pocket_damping_s_m
+    p[K.P_POCKET_FRICTION] = options.pocket_friction
+    p[K.P_FRICTION_REG_SPEED] = options.friction_regularisation_m_s
+    p[K.P_GUIDE] = GUIDE_CODES[bearing.cage.guided_on]
+    p[K.P_GUIDE_CLEARANCE] = bearing.cage.guide_clearance_m
+    # Land contact: a line contact ~0.3·D long, linear stiffness (π/4)·E'·L.
+    e_prime = 1.0 / compliance(bearing.materials.cage, bearing.materials.outer_ring)
+    k_guide = 0.25 * math.pi * e_prime * 0.3 * d
+    p[K.P_GUIDE_STIFFNESS] = k_guide
+    p[K.P_GUIDE_DAMPING] = 2.0 * options.guide_damping_ratio * math.sqrt(k_guide * cage.mass_kg)
+    p[K.P_GUIDE_FRICTION] = options.guide_friction
+    p[K.P_GUIDE_RADIUS] = cage.guide_radius_m
+    p[K.P_FILTER_OMEGA] = 2.0 * math.pi * ANTI_ALIAS_FRACTION * fs_hz
+    sections = K.FILTER_ORDER // 2
+    for k in range(sections):
+        # Butterworth poles: damping ratios sin((2k+1)π/(2N)).
+        p[K.P_FILTER_ZETA + k] = math.sin((2 * k + 1) * math.pi / (2 * K.FILTER_ORDER))
+    z = g.balls
+    p[K.P_POCKET_AZIMUTH:K.P_POCKET_AZIMUTH + z] = quasistatic.azimuth_rad
+    p[K.P_POCKET_AZIMUTH + z:K.P_POCKET_AZIMUTH + 2 * z] = np.cos(quasistatic.azimuth_rad)
+    p[K.P_POCKET_AZIMUTH + 2 * z:K.P_POCKET_AZIMUTH + 3 * z] = np.sin(quasistatic.azimuth_rad)
+    return p
+
+
+def initial_state(bearing: Bearing, operating: OperatingPoint, params: np.ndarray,
+                  quasistatic: QuasiStaticResult) -> np.ndarray:
+    """State at t = 0 from the quasi-static solution and the race-control kinematics.
+
+    Balls sit at their quasi-static positions, orbit with the cage (the load-weighted mean of
+    the balls' ω_m) and spin at their own ω_R about an axis at β to the bearing axis; the
+    housing sits at its static deflection under the radial load, and every body is shifted with
+    it; the cage is centred and turns at the mean orbital speed; the filters start at rest at
+    their inputs' initial values.
+    """
+    g = bearing.geometry
+    z = g.balls
+    y = np.zeros(K.state_size(z))
+    shift_z = -operating.radial_load_n / bearing.housing.stiffness_n_m
+    u = quasistatic.ring_displacement_m
+    y[K.S_RING_POS:K.S_RING_POS + 3] = [u[0], u[1], u[2] + shift_z]
+    y[K.S_HOUSING_POS + 1] = shift_z
+    kin = quasistatic.kinematics
+    weight = quasistatic.load_inner_n + quasistatic.load_outer_n
+    omega_cage = float(np.sum(weight * kin.orbital_speed_rad_s) / np.sum(weight))
+    y[K.S_CAGE_POS:K.S_CAGE_POS + 3] = [float(np.mean(quasistatic.ball_axial_m)), 0.0, shift_z]
+    y[K.S_CAGE_QUAT] = 1.0
+    y[K.S_CAGE_OMEGA] = omega_cage
+    for j in range(z):
+        psi = quasistatic.azimuth_rad[j]
+        e_r = np.array([0.0, -math.sin(psi), math.cos(psi)])
+        e_t = np.array([0.0, -math.cos(psi), -math.sin(psi)])  # e_x × e_r
+        o = K.S_BALLS + K.BALL_STRIDE * j
+        pos = quasistatic.ball_axial_m[j] * np.array([1.0, 0.0, 0.0]) + (
+            quasistatic.ball_radial_m[j] * e_r)
+        y[o + K.B_POS:o + K.B_POS + 3] = pos + np.array([0.0, 0.0, shift_z])
+        y[o + K.B_VEL:o + K.B_VEL + 3] = omega_cage * quasistatic.ball_radial_m[j] * e_t
+        y[o + K.B_QUAT] = 1.0
+        beta = kin.attitude_angle_rad[j]
+        spin = kin.spin_speed_rad_s[j]
+        # In the orbiting frame the ball spins backwards about an axis tilted by β outwards.
+        omega = np.array([omega_cage - spin * math.cos(beta), 0.0, 0.0]) + (
+            spin * math.sin(beta) * e_r)
+        y[o + K.B_OMEGA:o + K.B_OMEGA + 3] = omega
+    # Filters at steady state: each section's x equals its (constant) input, v = 0.
+    inputs = [0.0, shift_z, 0.0, 0.0, 0.0, 0.0]
+    for ch, value in enumerate(inputs):
+        base = K.S_FILTER + K.FILTER_ORDER * ch
+        for sec in range(K.FILTER_ORDER // 2):
+            y[base + 2 * sec] = value
+    return y
+
+
+def state_tolerances(bearing: Bearing, scale: float = 1.0) -> np.ndarray:
+    """Absolute tolerances per state component, sized to each quantity's physics [state units].
+
+    Positions to 1e-10 m (contact approaches are 1e-6 to 1e-5 m), velocities to 1e-6 m/s,
+    angular velocities to 1e-4 rad/s, quaternions to 1e-9, filter states to a fraction of their
+    channel's typical level. ``scale`` multiplies them all (with rtol, for convergence studies).
+    """
+    z = bearing.geometry.balls
+    atol = np.empty(K.state_size(z))
+    atol[K.S_RING_POS:K.S_RING_POS + 3] = 1e-10
+    atol[K.S_RING_VEL:K.S_RING_VEL + 3] = 1e-6
+    atol[K.S_HOUSING_POS:K.S_HOUSING_POS + 2] = 1e-11
+    atol[K.S_HOUSING_VEL:K.S_HOUSING_VEL + 2] = 1e-7
+    atol[K.S_CAGE_POS:K.S_CAGE_POS + 3] = 1e-10
+    atol[K.S_CAGE_VEL:K.S_CAGE_VEL + 3] = 1e-6
+    atol[K.S_CAGE_QUAT:K.S_CAGE_QUAT + 4] = 1e-9
+    atol[K.S_CAGE_OMEGA:K.S_CAGE_OMEGA + 3] = 1e-4
+    atol[K.S_RING_ANGLE] = 1e-9
+    channel_atol = [1e-11, 1e-11, 1e-7, 1e-7, 1e-4, 1e-4]
+    for ch, value in enumerate(channel_atol):
+        base = K.S_FILTER + K.FILTER_ORDER * ch
+        atol[base:base + K.FILTER_ORDER] = value
+    for j in range(z):
+        o = K.S_BALLS + K.BALL_STRIDE * j
+        atol[o + K.B_POS:o + K.B_POS + 3] = 1e-10
+        atol[o + K.B_VEL:o + K.B_VEL + 3] = 1e-6
+        atol[o + K.B_QUAT:o + K.B_QUAT + 4] = 1e-9
+        atol[o + K.B_OMEGA:o + K.B_OMEGA + 3] = 1e-4
+    return atol * scale

@@ -1,0 +1,292 @@
+"""Run the dynamic bearing model: integrate, sample on a uniform grid, summarise, write files.
+
+:func:`simulate` starts from the quasi-static solution (:func:`simcore.model.initial_state`),
+integrates the Gupta-type model of :func:`simcore.kernels.bearing_rhs` with the adaptive
+Dormand-Prince integrator, and samples the observed quantities at ``fs_hz`` after the settling
+time. The housing vibration channels pass through an analog 8th-order Butterworth anti-alias
+filter (cut-off 0.4·fs) integrated with the model, like a data-acquisition front end; the
+per-ball quantities are point samples of the state.
+
+:func:`write_outputs` writes ``signals.parquet`` (with pyarrow; simcore never imports pandas)
+and ``summary.json``, each to a temporary name first and renamed into place.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from simcore import kernels as K
+from simcore.bearing import Bearing
+from simcore.errors import InputError
+from simcore.integrator import STATUS_NAMES, integrate
+from simcore.model import (
+    ModelOptions,
+    OperatingPoint,
+    build_parameters,
+    initial_state,
+    state_tolerances,
+)
+from simcore.quasistatic import QuasiStaticResult, solve_quasistatic
+
+#: Default relative tolerance of the integrator (see the step-convergence test).
+DEFAULT_RTOL = 1e-4
+
+CHANNEL_NAMES = ("housing_y_disp_m", "housing_z_disp_m", "housing_y_vel_m_s",
+                 "housing_z_vel_m_s", "housing_y_accel_m_s2", "housing_z_accel_m_s2")
+BALL_FIELDS = {
+    "load_inner_n": K.OB_LOAD_INNER, "load_outer_n": K.OB_LOAD_OUTER,
+    "alpha_inner_rad": K.OB_ALPHA_INNER, "alpha_outer_rad": K.OB_ALPHA_OUTER,
+    "beta_rad": K.OB_BETA, "azimuth_rad": K.OB_AZIMUTH,
+    "orbital_speed_rad_s": K.OB_ORBITAL_SPEED, "spin_speed_rad_s": K.OB_SPIN_SPEED,
+    "vx_inner_a1_m_s": K.OB_SLIP_INNER, "vx_inner_ok_m_s": K.OB_SLIP_INNER + 1,
+    "vx_inner_a2_m_s": K.OB_SLIP_INNER + 2, "vy_inner_a1_m_s": K.OB_SLIP_INNER + 3,
+    "vy_inner_ok_m_s": K.OB_SLIP_INNER + 4, "vy_inner_a2_m_s": K.OB_SLIP_INNER + 5,
+    "vx_outer_a1_m_s": K.OB_SLIP_OUTER, "vx_outer_ok_m_s": K.OB_SLIP_OUTER + 1,
+    "vx_outer_a2_m_s": K.OB_SLIP_OUTER + 2, "vy_outer_a1_m_s": K.OB_SLIP_OUTER + 3,
+    "vy_outer_ok_m_s": K.OB_SLIP_OUTER + 4, "vy_outer_a2_m_s": K.OB_SLIP_OUTER + 5,
+    "rolling_centres_inner": K.OB_CENTRES_INNER, "rolling_centres_outer": K.OB_CENTRES_OUTER,
+    "a_inner_m": K.OB_ELLIPSE_INNER, "b_inner_m": K.OB_ELLIPSE_INNER + 1,
+    "pmax_inner_pa": K.OB_ELLIPSE_INNER + 2, "a_outer_m": K.OB_ELLIPSE_OUTER,
+    "b_outer_m": K.OB_ELLIPSE_OUTER + 1, "pmax_outer_pa": K.OB_ELLIPSE_OUTER + 2,
+}
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Result of one run.
+
+    Attributes
+    ----------
+    status : str
+        Integrator status name (``SUCCESS``, ``STEP_UNDERFLOW``, ``NONFINITE``, ``MAX_STEPS``).
+    message : str
+        Human-readable status.
+    time_s : ndarray
+        Sample times after settling [s].
+    observed : ndarray, shape (n_samples, n_observed)
+        Observed quantities (layout: ``simcore.kernels.O_*``/``OB_*``); NaN rows where the run
+        stopped early.
+    balls : int
+        Number of balls.
+    steps, rejected, rhs_evals : int
+        Integrator counters.
+    wall_s : float
+        Wall time of the integration [s].
+    simulated_s : float
+        Simulated time [s], settling included.
+    quasistatic : QuasiStaticResult
+        The starting equilibrium.
+    params : ndarray
+        The parameter vector used.
+    """
+
+    status: str
+    message: str
+    time_s: np.ndarray
+    observed: np.ndarray
+    balls: int
+    steps: int
+    rejected: int
+    rhs_evals: int
+    wall_s: float
+    simulated_s: float
+    quasistatic: QuasiStaticResult
+    params: np.ndarray = field(repr=False)
+
+    def ball(self, index: int, name: str) -> np.ndarray:
+        """Time series of a per-ball quantity (``BALL_FIELDS`` key) of ball ``index`` (from 0)."""
+        return self.observed[:, K.O_BALLS + K.OB_STRIDE * index + BALL_FIELDS[name]]
+
+    def channel(self, name: str) -> np.ndarray:
+        """Anti-aliased housing channel (``CHANNEL_NAMES``)."""
+        return self.observed[:, K.O_CHANNELS + CHANNEL_NAMES.index(name)]
+
+    @property
+    def rtf(self) -> float:
+        """Real-time factor: simulated seconds per wall-clock second [-]."""
+        return self.simulated_s / self.wall_s if self.wall_s > 0 else math.inf
+
+
+def _check_positive(key: str, value: float, *, allow_zero: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise InputError(f"{key}: must be a finite number (got {value!r})")
+    if value < 0 or (value == 0 and not allow_zero):
+        raise InputError(f"{key}: must be {'>=' if allow_zero else '>'} 0 (got {value!r})")
+    return float(value)
+
+
+def simulate(bearing: Bearing, operating: OperatingPoint, *, duration_s: float,
+             settle_s: float, fs_hz: float, options: ModelOptions | None = None,
+             rtol: float = DEFAULT_RTOL, atol_scale: float | None = None,
+             max_steps: int = 50_000_000) -> SimulationResult:
+    """Integrate the dynamic model and sample it after settling.
+
+    Parameters
+    ----------
+    bearing : Bearing
+    operating : OperatingPoint
+    duration_s : float
+        Recorded time after settling [s].
+    settle_s : float
+        Start-up time discarded before recording [s].
+    fs_hz : float
+        Output sample rate [Hz]; also sets the anti-alias cut-off (0.4·fs).
+    options : ModelOptions, optional
+    rtol : float
+        Integrator relative tolerance [-].
+    atol_scale : float, optional
+        Scales :func:`simcore.model.state_tolerances`; defaults to rtol/1e-6 so that rtol and
+        atol tighten together.
+    max_steps : int
+        Step cap.
+
+    Returns
+    -------
+    SimulationResult
+    """
+    duration_s = _check_positive("duration-s", duration_s)
+    settle_s = _check_positive("settle-s", settle_s, allow_zero=True)
+    fs_hz = _check_positive("fs-hz", fs_hz)
+    if fs_hz < 1000.0:
+        raise InputError(f"fs-hz: must be >= 1000 (got {fs_hz!r})")
+    if not (0.0 < rtol < 1e-2):
+        raise InputError(f"rtol: must be in (0, 0.01) (got {rtol!r})")
+    options = ModelOptions() if options is None else options
+    qs = solve_quasistatic(bearing, operating.speed_rpm, operating.axial_load_n,
+                           operating.radial_load_n, race_control=options.race_control)
+    params = build_parameters(bearing, operating, options, fs_hz, qs)
+    y0 = initial_state(bearing, operating, params, qs)
+    atol = state_tolerances(bearing, rtol / 1e-6 if atol_scale is None else atol_scale)
+    work = np.zeros(K.WORK_SIZE)
+    n_obs = K.observe_size(bearing.geometry.balls)
+    t_end = settle_s + duration_s
+    start = time.perf_counter()
+    res = integrate(K.bearing_rhs, y0, (0.0, t_end), rtol=rtol, atol=atol, fs_out_hz=fs_hz,
+                    params=params, work=work, observe=K.bearing_observe, n_observe=n_obs,
+                    t_out0=settle_s, post_step=K.renormalise_quaternions, max_steps=max_steps)
+    wall = time.perf_counter() - start
+    return SimulationResult(
+        status=STATUS_NAMES[res.status], message=res.message, time_s=res.out_t,
+        observed=res.out, balls=bearing.geometry.balls, steps=res.n_steps,
+        rejected=res.n_rejected, rhs_evals=res.n_rhs, wall_s=wall, simulated_s=float(res.t),
+        quasistatic=qs, params=params)
+
+
+def _unwrapped_rate_hz(time_s: np.ndarray, angle_rad: np.ndarray) -> float:
+    """Mean rotation rate from a wrapped angle: slope of a line fit to the unwrapped angle."""
+    ok = np.isfinite(angle_rad)
+    if ok.sum() < 2:
+        return math.nan
+    slope = np.polyfit(time_s[ok], np.unwrap(angle_rad[ok]), 1)[0]
+    return float(slope / (2.0 * math.pi))
+
+
+def _stats(values: np.ndarray) -> dict[str, float]:
+    v = values[np.isfinite(values)]
+    if v.size == 0:
+        return {"min": math.nan, "mean": math.nan, "max": math.nan}
+    return {"min": float(v.min()), "mean": float(v.mean()), "max": float(v.max())}
+
+
+def _mean_deg(values: np.ndarray, mask: np.ndarray) -> float:
+    v = values[mask & np.isfinite(values)]
+    return float(np.degrees(v.mean())) if v.size else math.nan
+
+
+def summarise(result: SimulationResult, bearing: Bearing, operating: OperatingPoint) -> dict:
+    """Summary of a run: measured frequencies, ball 1's angles and loads, and the cost.
+
+    ``cage_hz`` comes from the cage's rotation angle, ``ball_spin_hz`` from ball 1's spin
+    speed about its own axis in its orbiting frame (the paper's ball spin, Eq. 1).
+    """
+    t = result.time_s
+    cage_hz = _unwrapped_rate_hz(t, result.observed[:, K.O_CAGE_ANGLE])
+    spin = result.ball(0, "spin_speed_rad_s")
+    load_i = result.ball(0, "load_inner_n")
+    load_o = result.ball(0, "load_outer_n")
+    in_inner = load_i > 0
+    in_outer = load_o > 0
+    qs = result.quasistatic
+    summary = {
+        "status": result.status,
+        "message": result.message,
+        "bearing": bearing.name,
+        "speed_rpm": operating.speed_rpm,
+        "axial_load_n": operating.axial_load_n,
+        "radial_load_n": operating.radial_load_n,
+        "contact_angle_deg": bearing.geometry.contact_angle_deg,
+        "samples": int(t.size),
+        "fs_hz": float(1.0 / (t[1] - t[0])) if t.size > 1 else math.nan,
+        "cage_hz": cage_hz,
+        "ball_spin_hz": float(np.nanmean(spin) / (2 * math.pi)),
+        "alpha_inner_deg": _mean_deg(result.ball(0, "alpha_inner_rad"), in_inner),
+        "alpha_outer_deg": _mean_deg(result.ball(0, "alpha_outer_rad"), in_outer),
+        "beta_deg": _mean_deg(result.ball(0, "beta_rad"), np.ones_like(in_inner)),
+        "load_inner_n": _stats(load_i),
+        "load_outer_n": _stats(load_o),
+        "quasistatic": {
+            "cage_hz": float(np.mean(qs.kinematics.orbital_speed_rad_s) / (2 * math.pi)),
+            "ball_spin_hz": float(qs.kinematics.spin_speed_rad_s[-1] / (2 * math.pi)),
+        },
+        "steps": result.steps,
+        "rejected_steps": result.rejected,
+        "rhs_evals": result.rhs_evals,
+        "simulated_s": result.simulated_s,
+        "wall_s": result.wall_s,
+        "rtf": result.rtf,
+    }
+    return summary
+
+
+def signal_columns(result: SimulationResult) -> dict[str, np.ndarray]:
+    """Named columns of ``signals.parquet`` (float64)."""
+    cols: dict[str, np.ndarray] = {"time_s": result.time_s}
+    for k, name in enumerate(CHANNEL_NAMES):
+        cols[name] = result.observed[:, K.O_CHANNELS + k]
+    cols["cage_speed_rad_s"] = result.observed[:, K.O_CAGE_SPEED]
+    cols["cage_angle_rad"] = result.observed[:, K.O_CAGE_ANGLE]
+    cols["ring_angle_rad"] = result.observed[:, K.O_RING_ANGLE]
+    for k, axis in enumerate("xyz"):
+        cols[f"ring_{axis}_m"] = result.observed[:, K.O_RING_POS + k]
+    for j in range(result.balls):
+        for name in BALL_FIELDS:
+            cols[f"ball{j + 1:02d}_{name}"] = result.ball(j, name)
+    return cols
+
+
+def _atomic_write_bytes(path: Path, data: bytes) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def write_outputs(result: SimulationResult, summary: dict, out_dir: str | os.PathLike) -> None:
+    """Write ``signals.parquet`` and ``summary.json`` into out_dir, each atomically."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    table = pa.table({k: pa.array(v, type=pa.float64()) for k, v in
+                      signal_columns(result).items()})
+    sink = pa.BufferOutputStream()
+    pq.write_table(table, sink, compression="zstd")
+    _atomic_write_bytes(out / "signals.parquet", sink.getvalue().to_pybytes())
+    text = json.dumps(summary, indent=2, allow_nan=True) + "\n"
+    _atomic_write_bytes(out / "summary.json", text.encode())
