@@ -1,12 +1,17 @@
 """Benchmarks that print figures (never timed tests).
 
-``python -m simcore bench-quasistatic`` times one Jones-Harris solve.
+``python -m simcore bench-quasistatic`` times one Jones-Harris solve; ``python -m simcore
+bench`` measures the real-time factor of the dynamic model and where its time goes.
 """
 
 from __future__ import annotations
 
 import time
 
+import numpy as np
+from numba import njit
+
+from simcore import kernels as K
 from simcore.bearing import Bearing
 from simcore.quasistatic import solve_quasistatic
 
@@ -49,3 +54,104 @@ def time_quasistatic(bearing: Bearing, speed_rpm: float, axial_load_n: float,
         "median_s": times[len(times) // 2],
         "mean_s": sum(times) / len(times),
     }
+
+
+#: Benchmark cases of ``python -m simcore bench``: (case, bearing preset, contact angle [deg],
+#: speed [rpm], axial load [N], radial load [N]).
+DYNAMIC_CASES = (
+    ("niu2017 condition 1", "niu2017", 20.0, 5000.0, 1000.0, 0.0),
+    ("niu2017 condition 2", "niu2017", 20.0, 5000.0, 2000.0, 0.0),
+    ("niu2017 condition 3", "niu2017", 0.0, 5000.0, 0.0, 1000.0),
+    ("niu2017 condition 4", "niu2017", 20.0, 5000.0, 1000.0, 2000.0),
+    ("cwru_6205_de 1797 rpm, 500 N radial", "cwru_6205_de", None, 1797.0, 0.0, 500.0),
+)
+
+
+def _time_kernel_calls(y: np.ndarray, params: np.ndarray, repeat: int) -> tuple[float, float]:
+    """Seconds per bearing_rhs and per bearing_observe call, timed inside a jitted loop."""
+    work = np.zeros(K.WORK_SIZE)
+    dydt = np.zeros_like(y)
+    out = np.zeros(K.observe_size(int(params[K.P_BALLS])))
+    _rhs_loop(y, params, work, dydt, 10)
+    start = time.perf_counter()
+    _rhs_loop(y, params, work, dydt, repeat)
+    t_rhs = (time.perf_counter() - start) / repeat
+    _observe_loop(y, params, work, out, 10)
+    start = time.perf_counter()
+    _observe_loop(y, params, work, out, repeat)
+    t_obs = (time.perf_counter() - start) / repeat
+    return t_rhs, t_obs
+
+
+@njit(cache=True)
+def _rhs_loop(y, p, w, dydt, n):
+    for _ in range(n):
+        K.bearing_rhs(0.0, y, p, w, dydt)
+
+
+@njit(cache=True)
+def _observe_loop(y, p, w, out, n):
+    for _ in range(n):
+        K.bearing_observe(0.0, y, p, w, out)
+
+
+def run_dynamic_benchmark(duration_s: float = 0.05, fs_hz: float = 12000.0,
+                          rtol: float | None = None, cases=DYNAMIC_CASES) -> list[dict]:
+    """Real-time factor of the dynamic model on the benchmark cases, with a time breakdown.
+
+    Each case integrates ``duration_s`` from the quasi-static start (after one short warm-up
+    run that compiles the kernels) at the default tolerance. The breakdown times the
+    right-hand side alone (with and without traction strips) and the observer in jitted loops
+    on the final state, multiplies by the call counts, and attributes the rest of the wall time
+    to the integrator.
+
+    Returns
+    -------
+    list of dict
+        Per case: ``case``, ``rtf``, ``steps``, ``rhs_evals``, ``wall_s``, ``simulated_s``,
+        ``rhs_us``, and the shares ``share_rhs``, ``share_traction``, ``share_observe``,
+        ``share_integrator`` of the wall time.
+    """
+    from simcore.bearing import load_bearing
+    from simcore.model import ModelOptions, OperatingPoint
+    from simcore.simulate import DEFAULT_RTOL, simulate
+
+    rtol = DEFAULT_RTOL if rtol is None else rtol
+    results = []
+    warm = True
+    for case, preset, angle, rpm, fa, fr in cases:
+        bearing = load_bearing(preset, contact_angle_deg=angle)
+        op = OperatingPoint(rpm, fa, fr)
+        if warm:
+            simulate(bearing, op, duration_s=1e-3, settle_s=0.0, fs_hz=fs_hz, rtol=rtol)
+            warm = False
+        res = simulate(bearing, op, duration_s=duration_s, settle_s=0.0, fs_hz=fs_hz,
+                       rtol=rtol)
+        y_probe = _probe_state(bearing, op, res, fs_hz)
+        t_rhs, t_obs = _time_kernel_calls(y_probe, res.params, 2000)
+        no_strips = res.params.copy()
+        no_strips[K.P_STRIPS] = 0  # the strip arrays stay in place; the kernels read none
+        t_rhs0, _ = _time_kernel_calls(y_probe, no_strips, 2000)
+        n_samples = res.time_s.size
+        wall = res.wall_s
+        share_rhs = min(res.rhs_evals * t_rhs / wall, 1.0)
+        share_obs = min(n_samples * t_obs / wall, 1.0)
+        results.append({
+            "case": case, "rtf": res.rtf, "steps": res.steps, "rejected": res.rejected,
+            "rhs_evals": res.rhs_evals, "wall_s": wall, "simulated_s": res.simulated_s,
+            "status": res.status, "rtol": rtol, "strips": ModelOptions().strips,
+            "rhs_us": t_rhs * 1e6, "rhs_no_traction_us": t_rhs0 * 1e6,
+            "share_rhs": share_rhs,
+            "share_traction": min(res.rhs_evals * max(t_rhs - t_rhs0, 0.0) / wall, 1.0),
+            "share_observe": share_obs,
+            "share_integrator": max(1.0 - share_rhs - share_obs, 0.0),
+        })
+    return results
+
+
+def _probe_state(bearing, op, res, fs_hz) -> np.ndarray:
+    """A representative state for kernel timing: the quasi-static start of the same case."""
+    from simcore.model import ModelOptions, build_parameters, initial_state
+
+    params = build_parameters(bearing, op, ModelOptions(), fs_hz, res.quasistatic)
+    return initial_state(bearing, op, params, res.quasistatic)

@@ -8,6 +8,10 @@ frequencies
     Kinematic (pure-rolling) characteristic frequencies at a shaft speed.
 quasistatic
     Jones-Harris quasi-static equilibrium under combined axial and radial load.
+simulate
+    Runs the dynamic Gupta-type model and writes signals.parquet and summary.json.
+bench
+    Real-time factor of the dynamic model on the benchmark cases (a benchmark, not a test).
 bench-quasistatic
     Times the quasi-static solve (a benchmark, not a test).
 
@@ -30,6 +34,7 @@ from simcore.kinematics import characteristic_frequencies
 from simcore.quasistatic import RACE_CONTROLS, solve_quasistatic
 
 EXIT_USAGE = 2
+EXIT_FAILED = 1
 
 
 class _OneLineParser(argparse.ArgumentParser):
@@ -104,6 +109,27 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--race-control", choices=RACE_CONTROLS, default="outer",
                        help="race-control hypothesis (outer)")
         p.add_argument("--method", choices=METHODS, default=DEFAULT_METHOD)
+    p = sub.add_parser("simulate", help="run the dynamic model")
+    _add_bearing_options(p)
+    p.add_argument("--speed-rpm", required=True, type=_number("speed"), help="[rpm]")
+    p.add_argument("--axial-load-n", required=True, type=_number("load"), help="[N]")
+    p.add_argument("--radial-load-n", required=True, type=_number("load"), help="[N]")
+    p.add_argument("--duration-s", required=True, type=_number("duration", allow_zero=False),
+                   help="recorded time after settling [s]")
+    p.add_argument("--settle-s", required=True, type=_number("settling time"),
+                   help="start-up time discarded before recording [s]")
+    p.add_argument("--fs-hz", required=True, type=_number("sample rate", allow_zero=False),
+                   help="output sample rate [Hz]")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--rtol", type=_number("rtol", allow_zero=False), default=None,
+                   help="integrator relative tolerance (default: simcore.simulate.DEFAULT_RTOL)")
+    p.add_argument("--strips", type=int, default=None,
+                   help="traction strips per contact ellipse (default 5, Gauss-Legendre; 0 = no traction)")
+
+    p = sub.add_parser("bench", help="real-time factor of the dynamic model")
+    p.add_argument("--duration-s", type=_number("duration", allow_zero=False), default=0.05,
+                   help="simulated time per case [s] (0.05)")
+    p.add_argument("--json", action="store_true", help="print a JSON list of cases")
     return parser
 
 
@@ -175,7 +201,52 @@ def _cmd_bench_quasistatic(args: argparse.Namespace) -> dict:
                             method=args.method)
 
 
-def _print_human(command: str, result: dict) -> None:
+def _cmd_simulate(args: argparse.Namespace) -> dict:
+    from simcore.model import ModelOptions, OperatingPoint
+    from simcore.simulate import DEFAULT_RTOL, simulate, summarise, write_outputs
+
+    b = _bearing(args)
+    op = OperatingPoint(args.speed_rpm, args.axial_load_n, args.radial_load_n)
+    options = ModelOptions() if args.strips is None else ModelOptions(strips=args.strips)
+    result = simulate(b, op, duration_s=args.duration_s, settle_s=args.settle_s,
+                      fs_hz=args.fs_hz, options=options,
+                      rtol=DEFAULT_RTOL if args.rtol is None else args.rtol)
+    summary = summarise(result, b, op)
+    write_outputs(result, summary, args.out)
+    return summary
+
+
+def _cmd_bench(args: argparse.Namespace) -> list[dict]:
+    from simcore.bench import run_dynamic_benchmark
+
+    return run_dynamic_benchmark(duration_s=args.duration_s)
+
+
+def _print_bench(rows: list[dict]) -> None:
+    print(f"{'case':<38} {'RTF':>6} {'steps':>7} {'rhs evals':>9} {'rhs us':>7} "
+          f"{'rhs%':>5} {'strips%':>7} {'observe%':>8} {'integr%':>7}")
+    for r in rows:
+        print(f"{r['case']:<38} {r['rtf']:6.3f} {r['steps']:7d} {r['rhs_evals']:9d} "
+              f"{r['rhs_us']:7.2f} {100 * r['share_rhs']:5.1f} {100 * r['share_traction']:7.1f} "
+              f"{100 * r['share_observe']:8.1f} {100 * r['share_integrator']:7.1f}")
+    print(f"(one core; rtol {rows[0]['rtol']:g}, {rows[0]['strips']} traction strips; "
+          f"strips% is the part of rhs% spent in the traction strips)")
+
+
+def _print_human(command: str, result) -> None:
+    if command == "bench":
+        _print_bench(result)
+        return
+    if command == "simulate":
+        keys = ("status", "cage_hz", "ball_spin_hz", "alpha_inner_deg", "alpha_outer_deg",
+                "beta_deg", "steps", "wall_s", "rtf")
+        for key in keys:
+            value = result[key]
+            print(f"{key:<16} {value:.6g}" if isinstance(value, float) else f"{key:<16} {value}")
+        for key in ("load_inner_n", "load_outer_n"):
+            v = result[key]
+            print(f"{key:<16} min {v['min']:.2f}  mean {v['mean']:.2f}  max {v['max']:.2f}")
+        return
     if command == "quasistatic":
         ring = result["inner_ring"]
         print(f"{result['bearing']}: {result['speed_rpm']:g} rpm, "
@@ -201,6 +272,8 @@ _COMMANDS = {
     "frequencies": _cmd_frequencies,
     "quasistatic": _cmd_quasistatic,
     "bench-quasistatic": _cmd_bench_quasistatic,
+    "simulate": _cmd_simulate,
+    "bench": _cmd_bench,
 }
 
 
@@ -216,4 +289,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(json.dumps(result))
     else:
         _print_human(args.command, result)
+    if isinstance(result, dict) and result.get("status") not in (None, "SUCCESS"):
+        print(f"error: simulation stopped early: {result.get('message')}", file=sys.stderr)
+        return EXIT_FAILED
     return 0

@@ -181,6 +181,19 @@ def traction_ratio(slip_speed_m_s, law, coefficients):
     return c0 / math.sqrt(slip_speed_m_s * slip_speed_m_s + c1 * c1)
 
 
+@njit(cache=True)
+def traction_ratio_sq(slip_speed_sq, law, coefficients):
+    """:func:`traction_ratio` from the squared slip speed u² (skips the square root where the
+    law does not need it)."""
+    c0 = coefficients[0]
+    c1 = coefficients[1]
+    if law == TRACTION_NIU2017:
+        if slip_speed_sq < c1 * c1:
+            return c0 / c1
+        return c0 / math.sqrt(slip_speed_sq)
+    return c0 / math.sqrt(slip_speed_sq + c1 * c1)
+
+
 # ---------------------------------------------------------------------------------------------
 # Ball-race contact
 # ---------------------------------------------------------------------------------------------
@@ -188,19 +201,21 @@ def traction_ratio(slip_speed_m_s, law, coefficients):
 def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_rad_s,
                  groove_axial_m, groove_radius_m, groove_factor, ball_diameter_m,
                  pitch_diameter_m, race, stiffness, damping_ratio, compliance_per_pa,
-                 n_strips, law, law_coefficients, diagnostics, force, moment, diag):
+                 strip_nodes, strip_weights, law, law_coefficients, diagnostics, force, moment,
+                 diag):
     """Normal and traction forces of one ball on one race groove.
 
     The race is a body whose axis stays along x (no tilt), centred at ``race_pos`` and turning
     at ``race_spin_rad_s`` about x. Its groove-curvature centre lies, in the azimuthal plane of
     the ball, at axial offset ``groove_axial_m`` and radius ``groove_radius_m`` (seed paper
     Eqs. 2-4). The approach is δ = |r_b - c| - (f - ½)·D, the normal load
-    Q = K·δ^1.5·(1 + damping_ratio·dδ/dt / δ-scale) (Hunt-Crossley form, only while δ > 0 and
-    never pulling), and the traction is integrated over ``n_strips`` equal strips along the major
-    axis of the Hertz ellipse. Each strip carries the Hertz share of the load,
-    (3Q/4a)·(1 - x²/a²)·dx, at a point of the deformed contact surface (radius
-    R = 2fD/(2f + 1) across the groove), where the slip is the ball's surface velocity minus the
-    race's there.
+    Q = K·δ^1.5·(1 + λ·dδ/dt) (Hunt-Crossley form, only while δ > 0 and never pulling), and
+    the traction is integrated over strips along the major axis of the Hertz ellipse. Strip k
+    sits at x = ξ_k·a and carries the share w_k·Q of the load, where the ξ_k and w_k are a
+    quadrature of the Hertz load profile (3Q/4a)·(1 - x²/a²) (Gauss-Legendre nodes, weights
+    times 1 - ξ², normalised to sum 1; see :func:`simcore.model.strip_quadrature`). The strip's
+    point lies on the deformed contact surface (radius R = 2fD/(2f + 1) across the groove), and
+    its slip is the ball's surface velocity minus the race's there.
 
     Parameters
     ----------
@@ -224,8 +239,9 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
         Hunt-Crossley coefficient [s/m]: Q = K·δ^1.5·(1 + damping_ratio·dδ/dt), 0 switches off.
     compliance_per_pa : float
         Combined compliance for the ellipse size [1/Pa].
-    n_strips : int
-        Strips across the ellipse; 0 switches traction off.
+    strip_nodes, strip_weights : ndarray (n,)
+        Strip abscissae ξ_k in (-1, 1), ascending, and their load shares (sum 1); n = 0
+        switches traction off.
     law : int
         Traction law code (see :func:`traction_ratio`).
     law_coefficients : ndarray
@@ -242,7 +258,7 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
         [5] p_max [Pa], [6:9] contact point [m], [9:12] traction force on the ball [N],
         [12:15] v_x and [15:18] v_y (ball minus race) at A1 (x = -a), Ok (0) and A2 (+a)
         [m/s]; [18] rolling centres: sign changes of v_y along the major axis, counted over
-        A1, the strip points and A2 (over A1, Ok, A2 as in the paper when n_strips = 0).
+        A1, the strip points and A2 (over A1, Ok, A2 as in the paper when there are no strips).
         All zero when there is no contact.
 
     Returns
@@ -338,22 +354,12 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
         diag[15] = big_sy - c_end * big_wx - s_end * big_wz
         diag[16] = big_sy - half * big_wx
         diag[17] = big_sy - c_end * big_wx + s_end * big_wz
-    if n_strips <= 0 or load == 0.0:
+    n_strips = strip_nodes.shape[0]
+    if n_strips == 0 or load == 0.0:
         if diagnostics:
             diag[18] = (1.0 if diag[15] * diag[16] < 0.0 else 0.0) + (
                 1.0 if diag[16] * diag[17] < 0.0 else 0.0)
         return True
-    # Strip weights (1 - ξ²) normalised so that the strips carry exactly Q.
-    weight_sum = 0.0
-    for k in range(n_strips):
-        xi = -1.0 + (2.0 * k + 1.0) / n_strips
-        weight_sum += 1.0 - xi * xi
-    # Strip angles φ_k = φ_0 + k·Δφ on the deformed arc, by rotation recurrence (2 trig calls
-    # per contact instead of 2 per strip).
-    step = 2.0 * a / (n_strips * radius_def)
-    phi0 = -a / radius_def + 0.5 * step
-    cos_k, sin_k = cos_sin_small(phi0)
-    cos_step, sin_step = cos_sin_small(step)
     fx = 0.0
     fy = 0.0
     mx = 0.0
@@ -361,8 +367,9 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
     mz = 0.0
     sign_changes = 0.0
     previous_sy = diag[15]
+    phi_scale = a / radius_def
     for k in range(n_strips):
-        xi = -1.0 + (2.0 * k + 1.0) / n_strips
+        cos_k, sin_k = cos_sin_small(strip_nodes[k] * phi_scale)
         c = radius_def * cos_k + half - radius_def
         s = radius_def * sin_k
         sx = big_sx + c * big_wy
@@ -370,18 +377,14 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
         if diagnostics and sy * previous_sy < 0.0:
             sign_changes += 1.0
         previous_sy = sy
-        u = math.sqrt(sx * sx + sy * sy)
-        dq = load * (1.0 - xi * xi) / weight_sum
-        coef = -traction_ratio(u, law, law_coefficients) * dq
+        coef = -traction_ratio_sq(sx * sx + sy * sy, law, law_coefficients) * (
+            load * strip_weights[k])
         # Force coef·(sx·xk + sy·yk) at r = c·zk + s·xk; its moment in contact axes.
         fx += coef * sx
         fy += coef * sy
         mx -= coef * c * sy
         my += coef * c * sx
         mz += coef * s * sy
-        cos_next = cos_k * cos_step - sin_k * sin_step
-        sin_k = sin_k * cos_step + cos_k * sin_step
-        cos_k = cos_next
     t0 = fx * xk0 + fy * yk0
     t1 = fx * xk1 + fy * yk1
     t2 = fx * xk2 + fy * yk2
@@ -482,6 +485,7 @@ P_FILTER_OMEGA = 41  # anti-alias cut-off [rad/s]
 P_FILTER_ZETA = 42  # 4 damping ratios of the Butterworth sections (42..45)
 P_POCKET_AZIMUTH = 46  # z pocket azimuths in the cage frame [rad], then their z cosines, z sines
 N_SCALAR_PARAMS = P_POCKET_AZIMUTH
+# After the 3·z pocket entries: the strip abscissae (n = p[P_STRIPS]), then their load shares.
 
 GUIDE_NONE = 0
 GUIDE_OUTER = 1
@@ -502,9 +506,9 @@ W_HOUSING_ACCEL = W_CAGE_OMEGA + 3  # 2: housing acceleration (y, z) of the last
 WORK_SIZE = W_HOUSING_ACCEL + 2
 
 
-def param_size(balls: int) -> int:
-    """Length of the parameter vector for a bearing with ``balls`` balls."""
-    return N_SCALAR_PARAMS + 3 * balls
+def param_size(balls: int, strips: int) -> int:
+    """Length of the parameter vector for ``balls`` balls and ``strips`` traction strips."""
+    return N_SCALAR_PARAMS + 3 * balls + 2 * strips
 
 
 # ---------------------------------------------------------------------------------------------
@@ -706,6 +710,9 @@ def bearing_rhs(t, y, p, work, dydt):
     j_ball = p[P_BALL_INERTIA]
     omega_i = p[P_SHAFT_SPEED]
     n_strips = int(p[P_STRIPS])
+    strip_base = N_SCALAR_PARAMS + 3 * z
+    nodes = p[strip_base:strip_base + n_strips]
+    weights = p[strip_base + n_strips:strip_base + 2 * n_strips]
     law = int(p[P_TRACTION_LAW])
     law_c = p[P_TRACTION_C0:P_TRACTION_C0 + 2]
     for i in range(dydt.shape[0]):
@@ -768,7 +775,7 @@ def bearing_rhs(t, y, p, work, dydt):
         if race_contact(bp, bv, bw, ring_pos, ring_vel, omega_i, p[P_INNER_GROOVE_AXIAL],
                         p[P_INNER_GROOVE_RADIUS], p[P_INNER_GROOVE_FACTOR], d, dm, RACE_INNER,
                         p[P_INNER_STIFFNESS], p[P_RACE_DAMPING], p[P_INNER_COMPLIANCE],
-                        n_strips, law, law_c, False, force, moment, diag_i):
+                        nodes, weights, law, law_c, False, force, moment, diag_i):
             fb0 += force[0]
             fb1 += force[1]
             fb2 += force[2]
@@ -781,7 +788,7 @@ def bearing_rhs(t, y, p, work, dydt):
         if race_contact(bp, bv, bw, housing_pos, housing_vel, 0.0, p[P_OUTER_GROOVE_AXIAL],
                         p[P_OUTER_GROOVE_RADIUS], p[P_OUTER_GROOVE_FACTOR], d, dm, RACE_OUTER,
                         p[P_OUTER_STIFFNESS], p[P_RACE_DAMPING], p[P_OUTER_COMPLIANCE],
-                        n_strips, law, law_c, False, force, moment, diag_o):
+                        nodes, weights, law, law_c, False, force, moment, diag_o):
             fb0 += force[0]
             fb1 += force[1]
             fb2 += force[2]
@@ -965,6 +972,9 @@ def bearing_observe(t, y, p, work, out):
     dm = p[P_PITCH_DIAMETER]
     omega_i = p[P_SHAFT_SPEED]
     n_strips = int(p[P_STRIPS])
+    strip_base = N_SCALAR_PARAMS + 3 * z
+    nodes = p[strip_base:strip_base + n_strips]
+    weights = p[strip_base + n_strips:strip_base + 2 * n_strips]
     law = int(p[P_TRACTION_LAW])
     law_c = p[P_TRACTION_C0:P_TRACTION_C0 + 2]
     sections = FILTER_ORDER // 2
@@ -1006,12 +1016,12 @@ def bearing_observe(t, y, p, work, out):
         bw = y[o + B_OMEGA:o + B_OMEGA + 3]
         race_contact(bp, bv, bw, ring_pos, ring_vel, omega_i, p[P_INNER_GROOVE_AXIAL],
                      p[P_INNER_GROOVE_RADIUS], p[P_INNER_GROOVE_FACTOR], d, dm, RACE_INNER,
-                     p[P_INNER_STIFFNESS], p[P_RACE_DAMPING], p[P_INNER_COMPLIANCE], n_strips,
-                     law, law_c, True, force, moment, diag_i)
+                     p[P_INNER_STIFFNESS], p[P_RACE_DAMPING], p[P_INNER_COMPLIANCE], nodes,
+                     weights, law, law_c, True, force, moment, diag_i)
         race_contact(bp, bv, bw, housing_pos, housing_vel, 0.0, p[P_OUTER_GROOVE_AXIAL],
                      p[P_OUTER_GROOVE_RADIUS], p[P_OUTER_GROOVE_FACTOR], d, dm, RACE_OUTER,
-                     p[P_OUTER_STIFFNESS], p[P_RACE_DAMPING], p[P_OUTER_COMPLIANCE], n_strips,
-                     law, law_c, True, force, moment, diag_o)
+                     p[P_OUTER_STIFFNESS], p[P_RACE_DAMPING], p[P_OUTER_COMPLIANCE], nodes,
+                     weights, law, law_c, True, force, moment, diag_o)
         out[ob + OB_LOAD_INNER] = diag_i[1]
         out[ob + OB_LOAD_OUTER] = diag_o[1]
         out[ob + OB_ALPHA_INNER] = diag_i[2]

@@ -74,8 +74,8 @@ class ModelOptions:
     traction_saturation_speed_m_s : float
         u_sat [m/s] (paper: 1).
     strips : int
-        Strips across each contact ellipse for the traction integral; 0 switches ball-race
-        traction off.
+        Strips across each contact ellipse for the traction integral (Gauss-Legendre, see
+        :func:`strip_quadrature`); 0 switches ball-race traction off.
     race_damping_s_m : float
         Hunt-Crossley coefficient λ of the ball-race contacts, Q = K·δ^1.5·(1 + λ·dδ/dt) [s/m].
         The default 0.5 s/m gives a ball-race vibration mode a damping ratio of about 5%
@@ -101,7 +101,7 @@ class ModelOptions:
     traction_law: str = "niu2017"
     traction_max: float = 0.08
     traction_saturation_speed_m_s: float = 1.0
-    strips: int = 11
+    strips: int = 5
     race_damping_s_m: float = 0.5
     pocket_friction: float = 0.1
     guide_friction: float = 0.1
@@ -179,6 +179,26 @@ def pocket_stiffness(bearing: Bearing) -> float:
     return solve_contact(0.0, curv, eta, "exact").load_deflection_constant
 
 
+def strip_quadrature(strips: int) -> tuple[np.ndarray, np.ndarray]:
+    """Strip abscissae ξ_k and load shares w_k for the traction integral across an ellipse.
+
+    Gauss-Legendre nodes on [-1, 1] with weights multiplied by the Hertz load profile 1 - ξ²
+    and normalised to sum 1. Where the traction law is linear in the slip (|u| < u_sat) the
+    integrand is smooth and the rule converges spectrally; equal-width midpoint strips converge
+    only as 1/n² (1.6% in v_y at 11 strips against 41).
+
+    Parameters
+    ----------
+    strips : int
+        Number of strips (0 gives empty arrays: no traction).
+    """
+    if strips == 0:
+        return np.zeros(0), np.zeros(0)
+    nodes, weights = np.polynomial.legendre.leggauss(strips)
+    shares = weights * (1.0 - nodes**2)
+    return nodes, shares / shares.sum()
+
+
 def _mean_loaded_angle(load: np.ndarray, angle: np.ndarray, fallback: float) -> float:
     total = float(np.sum(load))
     return float(np.sum(load * angle) / total) if total > 0 else fallback
@@ -211,7 +231,7 @@ def build_parameters(bearing: Bearing, operating: OperatingPoint, options: Model
         quasistatic = solve_quasistatic(bearing, operating.speed_rpm, operating.axial_load_n,
                                         operating.radial_load_n,
                                         race_control=options.race_control)
-    p = np.zeros(K.param_size(g.balls))
+    p = np.zeros(K.param_size(g.balls, options.strips))
     d = g.ball_diameter_m
     (gi_x, gi_r), (go_x, go_r) = g.groove_centre_loci()
     alpha_i = _mean_loaded_angle(quasistatic.load_inner_n, quasistatic.alpha_inner_rad,
@@ -273,6 +293,10 @@ def build_parameters(bearing: Bearing, operating: OperatingPoint, options: Model
     p[K.P_POCKET_AZIMUTH:K.P_POCKET_AZIMUTH + z] = quasistatic.azimuth_rad
     p[K.P_POCKET_AZIMUTH + z:K.P_POCKET_AZIMUTH + 2 * z] = np.cos(quasistatic.azimuth_rad)
     p[K.P_POCKET_AZIMUTH + 2 * z:K.P_POCKET_AZIMUTH + 3 * z] = np.sin(quasistatic.azimuth_rad)
+    nodes, weights = strip_quadrature(options.strips)
+    base = K.N_SCALAR_PARAMS + 3 * z
+    p[base:base + options.strips] = nodes
+    p[base + options.strips:base + 2 * options.strips] = weights
     return p
 
 

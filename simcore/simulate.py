@@ -79,7 +79,9 @@ class SimulationResult:
     steps, rejected, rhs_evals : int
         Integrator counters.
     wall_s : float
-        Wall time of the integration [s].
+        Wall time of the integration [s], compilation excluded.
+    compile_s : float
+        Wall time of the warm-up that compiles the kernels (about 0 once compiled) [s].
     simulated_s : float
         Simulated time [s], settling included.
     quasistatic : QuasiStaticResult
@@ -98,6 +100,7 @@ class SimulationResult:
     rhs_evals: int
     wall_s: float
     simulated_s: float
+    compile_s: float
     quasistatic: QuasiStaticResult
     params: np.ndarray = field(repr=False)
 
@@ -168,6 +171,13 @@ def simulate(bearing: Bearing, operating: OperatingPoint, *, duration_s: float,
     work = np.zeros(K.WORK_SIZE)
     n_obs = K.observe_size(bearing.geometry.balls)
     t_end = settle_s + duration_s
+    # Compile (or load) the kernels on a few microseconds of simulated time first, so that
+    # wall_s and the real-time factor measure the simulation, not numba.
+    start = time.perf_counter()
+    integrate(K.bearing_rhs, y0, (0.0, 2e-6), rtol=rtol, atol=atol, fs_out_hz=fs_hz,
+              params=params, work=work, observe=K.bearing_observe, n_observe=n_obs,
+              post_step=K.renormalise_quaternions)
+    compile_s = time.perf_counter() - start
     start = time.perf_counter()
     res = integrate(K.bearing_rhs, y0, (0.0, t_end), rtol=rtol, atol=atol, fs_out_hz=fs_hz,
                     params=params, work=work, observe=K.bearing_observe, n_observe=n_obs,
@@ -177,7 +187,7 @@ def simulate(bearing: Bearing, operating: OperatingPoint, *, duration_s: float,
         status=STATUS_NAMES[res.status], message=res.message, time_s=res.out_t,
         observed=res.out, balls=bearing.geometry.balls, steps=res.n_steps,
         rejected=res.n_rejected, rhs_evals=res.n_rhs, wall_s=wall, simulated_s=float(res.t),
-        quasistatic=qs, params=params)
+        compile_s=compile_s, quasistatic=qs, params=params)
 
 
 def _unwrapped_rate_hz(time_s: np.ndarray, angle_rad: np.ndarray) -> float:
@@ -241,6 +251,7 @@ def summarise(result: SimulationResult, bearing: Bearing, operating: OperatingPo
         "rhs_evals": result.rhs_evals,
         "simulated_s": result.simulated_s,
         "wall_s": result.wall_s,
+        "compile_s": result.compile_s,
         "rtf": result.rtf,
     }
     return summary
@@ -265,6 +276,9 @@ def signal_columns(result: SimulationResult) -> dict[str, np.ndarray]:
 def _atomic_write_bytes(path: Path, data: bytes) -> None:
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.fchmod(fd, 0o666 & ~umask)  # mkstemp creates 0600; give the usual permissions
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()

@@ -16,7 +16,11 @@ from simcore.hertz import Curvature, race_curvature, solve_contact
 def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin, groove_axial,
                  groove_radius, f, d, dm, race, stiffness, damping, compliance, n_strips,
                  mu_max, u_sat):
-    """Twin of simcore.kernels.race_contact with the paper's traction law (Eq. 18)."""
+    """Twin of simcore.kernels.race_contact with the paper's traction law (Eq. 18).
+
+    The strips are n_strips Gauss-Legendre points with weights times the Hertz profile 1 - ξ²,
+    built here from numpy's leggauss (the rule the model uses, restated).
+    """
     e_x = np.array([1.0, 0.0, 0.0])
     rel = ball_pos - race_pos
     radial = rel - rel.dot(e_x) * e_x
@@ -58,9 +62,10 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin, 
     ends = [slip(x) for x in (-a, 0.0, a)]
     traction = np.zeros(3)
     moment = np.zeros(3)
-    xis = [-1 + (2 * k + 1) / n_strips for k in range(n_strips)]
-    weights = np.array([1 - xi**2 for xi in xis])
-    weights /= weights.sum()
+    xis, gauss = np.polynomial.legendre.leggauss(n_strips) if n_strips else ([], [])
+    weights = np.array([w * (1 - xi**2) for xi, w in zip(xis, gauss, strict=True)])
+    if n_strips:
+        weights /= weights.sum()
     for xi, w in zip(xis, weights, strict=True):
         sx, sy = slip(xi * a)
         u = math.hypot(sx, sy)

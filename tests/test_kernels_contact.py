@@ -12,6 +12,7 @@ from simcore import kernels as K
 from simcore.bearing import load_bearing
 from simcore.hertz import compliance, load_deflection_constant
 from simcore.kinematics import frequency_multipliers
+from simcore.model import strip_quadrature
 
 #: Both sides compute the same formulas in float64 in different order; forces are O(100 N).
 TWIN_RTOL = 1e-10
@@ -55,6 +56,7 @@ def test_contact_kernel_matches_numpy_twin(race):
     code = K.RACE_INNER if race == "inner" else K.RACE_OUTER
     spin = 523.6 if race == "inner" else 0.0
     force, moment, diag = K.empty_contact_outputs()
+    nodes, weights = strip_quadrature(15)
     compared = 0
     for _ in range(200):
         state = _random_state(rng, dm, d, math.radians(20.0))
@@ -62,7 +64,8 @@ def test_contact_kernel_matches_numpy_twin(race):
             state = (state[0] - 1.2e-5 * np.array([math.sin(0.35), 0, 0]), *state[1:])
         damping = 0.5
         hit = K.race_contact(*state[:3], state[3], state[4], spin, gx, gr, f, d, dm, code, k,
-                             damping, eta, 15, K.TRACTION_NIU2017, LAW, True, force, moment, diag)
+                             damping, eta, nodes, weights, K.TRACTION_NIU2017, LAW, True, force,
+                             moment, diag)
         ref = naive.race_contact(*state[:3], state[3], state[4], spin, gx, gr, f, d, dm, race,
                                  k, damping, eta, 15, 0.08, 1.0)
         assert hit == (ref is not None)
@@ -109,9 +112,10 @@ def test_pure_rolling_has_no_slip_at_the_contact_centre():
         sign = 1.0 if race == "outer" else -1.0
         gr = dm / 2 - sign * ((f - 0.5) * d + 1e-6)  # 1 µm approach
         force, moment, diag = K.empty_contact_outputs()
+        nodes, weights = strip_quadrature(11)
         assert K.race_contact(ball, vel, omega, zero, zero, spin, 0.0, gr, f, d, dm, code,
-                              1e9, 0.0, 4e-12, 11, K.TRACTION_NIU2017, LAW, True, force, moment,
-                              diag)
+                              1e9, 0.0, 4e-12, nodes, weights, K.TRACTION_NIU2017, LAW, True,
+                              force, moment, diag)
         assert abs(diag[16]) < 1e-9 * omega_i * d  # v_y at Ok
         assert abs(diag[13]) < 1e-12  # no gyroscopic slip without a tilted spin axis
         # Spin-free (α = 0): the slip across the ellipse is symmetric, v_y(A1) = v_y(A2).
@@ -145,3 +149,12 @@ def test_quaternion_helpers():
     K.quat_to_matrix(q + h * dq_i, r2)
     skew = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
     np.testing.assert_allclose((r2 - r) / h, skew @ r, atol=1e-6)
+
+
+def test_strip_quadrature_integrates_the_hertz_profile():
+    """Σw = 1, and Σw·ξ² = ∫(1-ξ²)ξ²/∫(1-ξ²) = (4/15)/(4/3) = 1/5 exactly for n >= 3."""
+    for n in (3, 5, 11):
+        nodes, weights = strip_quadrature(n)
+        assert weights.sum() == pytest.approx(1.0, abs=1e-15)
+        assert np.sum(weights * nodes**2) == pytest.approx(0.2, abs=1e-15)
+        assert np.all(np.diff(nodes) > 0)
