@@ -124,7 +124,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--rtol", type=_number("rtol", allow_zero=False), default=None,
                    help="integrator relative tolerance (default: simcore.simulate.DEFAULT_RTOL)")
     p.add_argument("--strips", type=int, default=None,
-                   help="traction strips per contact ellipse (default 5, Gauss-Legendre; 0 = no traction)")
+                   help="Gauss-Legendre traction strips per contact ellipse (default 5; 0 = none)")
 
     p = sub.add_parser("bench", help="real-time factor of the dynamic model")
     p.add_argument("--duration-s", type=_number("duration", allow_zero=False), default=0.05,

@@ -248,17 +248,17 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
         Its coefficients.
     diagnostics : bool
         Fill all of ``diag``; when False (inside the right-hand side) only δ, Q, a and b are
-        written, and the contact angle, p_max, contact point, A1/Ok/A2 slips and rolling
-        centres are skipped to save time.
+        written; the contact angle, p_max, contact point, A1/Ok/A2 slips and rolling centres
+        are skipped to save time.
     force, moment : ndarray (3,)
         Output: force on the ball [N] and moment on the ball about its centre [N·m]. The race
         receives -force at the contact, i.e. its moment follows from ``diag``.
     diag : ndarray (CONTACT_DIAG_SIZE,)
         Output: [0] δ [m], [1] Q [N], [2] contact angle [rad], [3] a [m], [4] b [m],
         [5] p_max [Pa], [6:9] contact point [m], [9:12] traction force on the ball [N],
-        [12:15] v_x and [15:18] v_y (ball minus race) at A1 (x = -a), Ok (0) and A2 (+a)
-        [m/s]; [18] rolling centres: sign changes of v_y along the major axis, counted over
-        A1, the strip points and A2 (over A1, Ok, A2 as in the paper when there are no strips).
+        [12:15] v_x and [15:18] v_y (ball minus race) at A1 (x_k = +a), Ok (0) and A2 (-a)
+        [m/s] (A1 at +a reproduces the orientation of the paper's Tables 3 and 5); [18] rolling
+        centres, counted as the paper does from the signs of v_y at A1, Ok and A2.
         All zero when there is no contact.
 
     Returns
@@ -351,22 +351,19 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
         diag[12] = big_sx + c_end * big_wy
         diag[13] = big_sx + half * big_wy
         diag[14] = diag[12]
-        diag[15] = big_sy - c_end * big_wx - s_end * big_wz
+        diag[15] = big_sy - c_end * big_wx + s_end * big_wz
         diag[16] = big_sy - half * big_wx
-        diag[17] = big_sy - c_end * big_wx + s_end * big_wz
+        diag[17] = big_sy - c_end * big_wx - s_end * big_wz
+        diag[18] = (1.0 if diag[15] * diag[16] < 0.0 else 0.0) + (
+            1.0 if diag[16] * diag[17] < 0.0 else 0.0)
     n_strips = strip_nodes.shape[0]
     if n_strips == 0 or load == 0.0:
-        if diagnostics:
-            diag[18] = (1.0 if diag[15] * diag[16] < 0.0 else 0.0) + (
-                1.0 if diag[16] * diag[17] < 0.0 else 0.0)
         return True
     fx = 0.0
     fy = 0.0
     mx = 0.0
     my = 0.0
     mz = 0.0
-    sign_changes = 0.0
-    previous_sy = diag[15]
     phi_scale = a / radius_def
     for k in range(n_strips):
         cos_k, sin_k = cos_sin_small(strip_nodes[k] * phi_scale)
@@ -374,9 +371,6 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
         s = radius_def * sin_k
         sx = big_sx + c * big_wy
         sy = big_sy - c * big_wx + s * big_wz
-        if diagnostics and sy * previous_sy < 0.0:
-            sign_changes += 1.0
-        previous_sy = sy
         coef = -traction_ratio_sq(sx * sx + sy * sy, law, law_coefficients) * (
             load * strip_weights[k])
         # Force coef·(sx·xk + sy·yk) at r = c·zk + s·xk; its moment in contact axes.
@@ -397,10 +391,6 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
     diag[9] = t0
     diag[10] = t1
     diag[11] = t2
-    if diagnostics:
-        if diag[17] * previous_sy < 0.0:
-            sign_changes += 1.0
-        diag[18] = sign_changes
     return True
 
 

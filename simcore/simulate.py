@@ -304,3 +304,32 @@ def write_outputs(result: SimulationResult, summary: dict, out_dir: str | os.Pat
     _atomic_write_bytes(out / "signals.parquet", sink.getvalue().to_pybytes())
     text = json.dumps(summary, indent=2, allow_nan=True) + "\n"
     _atomic_write_bytes(out / "summary.json", text.encode())
+
+
+def at_azimuth(result: SimulationResult, ball: int, name: str, azimuth_deg: float,
+               half_width_deg: float = 2.0) -> float:
+    """Mean of a per-ball quantity over the samples where that ball passes an orbital position.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    ball : int
+        Ball index, from 0.
+    name : str
+        A ``BALL_FIELDS`` key.
+    azimuth_deg : float
+        Orbital position [deg] (the paper's θ_b1: 180° most loaded, 360° least, under radial
+        load).
+    half_width_deg : float
+        Window half-width [deg].
+
+    Returns
+    -------
+    float
+        NaN if the ball never passes there in the record.
+    """
+    psi = np.degrees(result.ball(ball, "azimuth_rad"))
+    offset = (psi - azimuth_deg + 180.0) % 360.0 - 180.0
+    mask = np.abs(offset) <= half_width_deg
+    values = result.ball(ball, name)[mask]
+    return float(np.mean(values)) if values.size else math.nan

@@ -59,14 +59,14 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin, 
         s = v_ball - v_race
         return s.dot(x_k), s.dot(y_k)
 
-    ends = [slip(x) for x in (-a, 0.0, a)]
+    ends = [slip(x) for x in (a, 0.0, -a)]  # A1, Ok, A2 (A1 at +a, as the kernel documents)
     traction = np.zeros(3)
     moment = np.zeros(3)
     xis, gauss = np.polynomial.legendre.leggauss(n_strips) if n_strips else ([], [])
     weights = np.array([w * (1 - xi**2) for xi, w in zip(xis, gauss, strict=True)])
     if n_strips:
         weights /= weights.sum()
-    for xi, w in zip(xis, weights, strict=True):
+    for xi, w in zip(xis, weights, strict=False):
         sx, sy = slip(xi * a)
         u = math.hypot(sx, sy)
         mu = mu_max * min(u / u_sat, 1.0)
@@ -78,4 +78,5 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin, 
         "force": normal + traction, "moment": moment, "delta": delta, "load": load,
         "alpha": alpha, "a": a, "b": hz.b_m, "pmax": hz.pmax_pa,
         "vx": [e[0] for e in ends], "vy": [e[1] for e in ends],
+        "rolling_centres": int(ends[0][1] * ends[1][1] < 0) + int(ends[1][1] * ends[2][1] < 0),
     }

@@ -85,6 +85,7 @@ def test_contact_kernel_matches_numpy_twin(race):
         assert diag[5] == pytest.approx(ref["pmax"], rel=1e-9)
         np.testing.assert_allclose(diag[12:15], ref["vx"], rtol=0, atol=1e-9)
         np.testing.assert_allclose(diag[15:18], ref["vy"], rtol=0, atol=1e-9)
+        assert diag[18] == ref["rolling_centres"]
     assert compared > 50
 
 
