@@ -1,7 +1,9 @@
 """Numba kernels of the dynamic model: rotations, Hertz ball-race contact and strip traction.
 
 Everything here is ``@njit`` on float64 scalars and flat float64 arrays, allocation-free, so
-that the right-hand side can call it thousands of times per simulated millisecond. The slow,
+that the right-hand side can call it thousands of times per simulated millisecond. The kernels
+use numba's ``error_model="numpy"``: a division by zero gives inf/NaN (which the integrator
+reports as a non-finite state) instead of raising, and spares a check on every division. The slow,
 obviously correct NumPy twins live in ``tests/naive.py``; every kernel is compared with them.
 
 Conventions
@@ -39,13 +41,13 @@ CONTACT_DIAG_SIZE = 19
 # ---------------------------------------------------------------------------------------------
 # Small vector helpers
 # ---------------------------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def cross(a0, a1, a2, b0, b1, b2):
     """Cross product of two 3-vectors given by components."""
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def quat_to_matrix(q, out):
     """Rotation matrix (3×3, row-major into ``out``) of a unit quaternion (w, x, y, z)."""
     w, x, y, z = q[0], q[1], q[2], q[3]
@@ -60,7 +62,7 @@ def quat_to_matrix(q, out):
     out[2, 2] = 1.0 - 2.0 * (x * x + y * y)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def quat_derivative_inertial(q, wx, wy, wz, out):
     """dq/dt for an angular velocity given in the inertial frame: ½·(0, ω) ⊗ q."""
     w, x, y, z = q[0], q[1], q[2], q[3]
@@ -70,7 +72,7 @@ def quat_derivative_inertial(q, wx, wy, wz, out):
     out[3] = 0.5 * (wx * y - wy * x + wz * w)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def quat_derivative_body(q, wx, wy, wz, out):
     """dq/dt for an angular velocity given in the body frame: ½·q ⊗ (0, ω)."""
     w, x, y, z = q[0], q[1], q[2], q[3]
@@ -83,7 +85,7 @@ def quat_derivative_body(q, wx, wy, wz, out):
 # ---------------------------------------------------------------------------------------------
 # Hertz contact (Brewe-Hamrock fits; see simcore.hertz for the exact solution and the docs)
 # ---------------------------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def hertz_ellipse(load_n, ball_diameter_m, pitch_diameter_m, groove_factor, contact_angle_rad,
                   race, compliance_per_pa):
     """Semi-axes of a ball-race contact; see :func:`hertz_ellipse_cos`."""
@@ -91,7 +93,7 @@ def hertz_ellipse(load_n, ball_diameter_m, pitch_diameter_m, groove_factor, cont
                              math.cos(contact_angle_rad), race, compliance_per_pa)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def hertz_ellipse_cos(load_n, ball_diameter_m, pitch_diameter_m, groove_factor, cos_alpha,
                       race, compliance_per_pa):
     """Semi-axes a (across the groove) and b (rolling direction) of a ball-race contact [m].
@@ -135,7 +137,7 @@ def hertz_ellipse_cos(load_n, ball_diameter_m, pitch_diameter_m, groove_factor, 
     return a, b
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def cos_sin_small(x):
     """cos x and sin x by their Taylor series, for |x| <= 0.5 (error < 1e-15); else libm.
 
@@ -155,7 +157,7 @@ def cos_sin_small(x):
 # ---------------------------------------------------------------------------------------------
 # Traction law
 # ---------------------------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def traction_ratio(slip_speed_m_s, law, coefficients):
     """μ(u)/u for a traction law [s/m]: the traction force is -μ(u)/u · dQ · (slip vector).
 
@@ -181,7 +183,7 @@ def traction_ratio(slip_speed_m_s, law, coefficients):
     return c0 / math.sqrt(slip_speed_m_s * slip_speed_m_s + c1 * c1)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def traction_ratio_sq(slip_speed_sq, law, coefficients):
     """:func:`traction_ratio` from the squared slip speed u² (skips the square root where the
     law does not need it)."""
@@ -197,7 +199,7 @@ def traction_ratio_sq(slip_speed_sq, law, coefficients):
 # ---------------------------------------------------------------------------------------------
 # Ball-race contact
 # ---------------------------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_rad_s,
                  groove_axial_m, groove_radius_m, groove_factor, ball_diameter_m,
                  pitch_diameter_m, race, stiffness, damping_ratio, compliance_per_pa,
@@ -504,7 +506,7 @@ def param_size(balls: int, strips: int) -> int:
 # ---------------------------------------------------------------------------------------------
 # Cage contacts
 # ---------------------------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def pocket_contact(ball_pos, ball_vel, ball_omega, cage_pos, cage_vel, cage_omega, cage_r,
                    pocket_cos, pocket_sin, half_diameter, clearance, stiffness, damping, friction,
                    reg_speed, force, moment_ball, moment_cage):
@@ -618,7 +620,7 @@ def pocket_contact(ball_pos, ball_vel, ball_omega, cage_pos, cage_vel, cage_omeg
     return load
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def guide_contact(cage_pos, cage_vel, cage_omega, land_pos, land_vel, land_spin,
                   guide_radius, clearance, stiffness, damping, friction, reg_speed, outer,
                   force, moment):
@@ -681,7 +683,7 @@ def guide_contact(cage_pos, cage_vel, cage_omega, land_pos, land_vel, land_spin,
 # ---------------------------------------------------------------------------------------------
 # Right-hand side of the bearing model
 # ---------------------------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def bearing_rhs(t, y, p, work, dydt):
     """dy/dt of the whole bearing: balls (6 DOF each), cage (6 DOF), inner ring, housing.
 
@@ -907,7 +909,7 @@ def bearing_rhs(t, y, p, work, dydt):
             u = xs
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def renormalise_quaternions(t, y, p):
     """Post-step projection: scale every quaternion (cage and balls) back to unit length."""
     z = int(p[P_BALLS])
@@ -916,7 +918,7 @@ def renormalise_quaternions(t, y, p):
         _normalise4(y, S_BALLS + BALL_STRIDE * j + B_QUAT)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _normalise4(y, o):
     n = math.sqrt(y[o] ** 2 + y[o + 1] ** 2 + y[o + 2] ** 2 + y[o + 3] ** 2)
     for i in range(4):
@@ -954,7 +956,7 @@ def observe_size(balls: int) -> int:
     return O_BALLS + OB_STRIDE * balls
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def bearing_observe(t, y, p, work, out):
     """Write the observed quantities of state y into one output row (see the O_* layout)."""
     z = int(p[P_BALLS])

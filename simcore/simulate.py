@@ -183,9 +183,11 @@ def simulate(bearing: Bearing, operating: OperatingPoint, *, duration_s: float,
                     params=params, work=work, observe=K.bearing_observe, n_observe=n_obs,
                     t_out0=settle_s, post_step=K.renormalise_quaternions, max_steps=max_steps)
     wall = time.perf_counter() - start
+    # The grid includes t_end; a record of duration T holds round(T·fs) samples.
+    n_samples = int(round(duration_s * fs_hz))
     return SimulationResult(
-        status=STATUS_NAMES[res.status], message=res.message, time_s=res.out_t,
-        observed=res.out, balls=bearing.geometry.balls, steps=res.n_steps,
+        status=STATUS_NAMES[res.status], message=res.message, time_s=res.out_t[:n_samples],
+        observed=res.out[:n_samples], balls=bearing.geometry.balls, steps=res.n_steps,
         rejected=res.n_rejected, rhs_evals=res.n_rhs, wall_s=wall, simulated_s=float(res.t),
         compile_s=compile_s, quasistatic=qs, params=params)
 
