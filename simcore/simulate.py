@@ -309,7 +309,7 @@ def write_outputs(result: SimulationResult, summary: dict, out_dir: str | os.Pat
 
 
 def at_azimuth(result: SimulationResult, ball: int, name: str, azimuth_deg: float,
-               half_width_deg: float = 2.0) -> float:
+               half_width_deg: float = 2.0, statistic: str = "mean") -> float:
     """Mean of a per-ball quantity over the samples where that ball passes an orbital position.
 
     Parameters
@@ -324,6 +324,8 @@ def at_azimuth(result: SimulationResult, ball: int, name: str, azimuth_deg: floa
         load).
     half_width_deg : float
         Window half-width [deg].
+    statistic : {"mean", "median"}
+        The median suits integer-valued series such as rolling-centre counts.
 
     Returns
     -------
@@ -334,4 +336,6 @@ def at_azimuth(result: SimulationResult, ball: int, name: str, azimuth_deg: floa
     offset = (psi - azimuth_deg + 180.0) % 360.0 - 180.0
     mask = np.abs(offset) <= half_width_deg
     values = result.ball(ball, name)[mask]
-    return float(np.mean(values)) if values.size else math.nan
+    if not values.size:
+        return math.nan
+    return float(np.median(values) if statistic == "median" else np.mean(values))

@@ -46,10 +46,11 @@ def test_condition1_spin_angles_and_loads(condition1):
     s = summarise(result, bearing, op)
     assert s["status"] == "SUCCESS"
     assert s["ball_spin_hz"] == pytest.approx(224.1, rel=SPIN_RTOL)
-    # Fig. 7(e): α_i > α_o and β differs from both (by more than the plot's resolution, 0.5°).
+    # Fig. 7(e): α_i > α_o and β differs from both, by more than 10× the change of the mean β
+    # when the tolerance is halved (0.01°).
     assert s["alpha_inner_deg"] > s["alpha_outer_deg"]
-    assert abs(s["beta_deg"] - s["alpha_inner_deg"]) > 0.5
-    assert abs(s["beta_deg"] - s["alpha_outer_deg"]) > 0.5
+    assert abs(s["beta_deg"] - s["alpha_inner_deg"]) > 0.1
+    assert abs(s["beta_deg"] - s["alpha_outer_deg"]) > 0.1
     qs = result.quasistatic
     for theta in (180.0, 360.0):
         j = int(np.argmin(np.abs(np.degrees(qs.azimuth_rad) - theta)))
