@@ -144,7 +144,7 @@ def test_condition1_ball_spin(runs):
 @pytest.mark.xfail(strict=True, reason=(
     "the cage turns at 34.13 Hz, 0.06% above the kinematic FTF (34.11 Hz); the paper's 33.6 Hz "
     "would need 1.5% cage slip, which its own Tables 3/5 centre slips (reproduced here within "
-    "6%) rule out for the loaded ball"))
+    "10% or 1 mm/s) rule out for the loaded ball"))
 def test_condition3_cage_frequency(runs):
     assert runs[3][3]["cage_hz"] == pytest.approx(33.6, rel=0.01)
 
