@@ -3,7 +3,7 @@
 :func:`simulate` starts from the quasi-static solution (:func:`simcore.model.initial_state`),
 integrates the Gupta-type model of :func:`simcore.kernels.bearing_rhs` with the adaptive
 Dormand-Prince integrator, and samples the observed quantities at ``fs_hz`` after the settling
-time. The housing vibration channels pass through an analog 8th-order Butterworth anti-alias
+time. The housing vibration channels pass through an analog 12th-order Butterworth anti-alias
 filter (cut-off 0.4·fs) integrated with the model, like a data-acquisition front end; the
 per-ball quantities are point samples of the state.
 

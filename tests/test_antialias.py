@@ -1,0 +1,53 @@
+"""The analog anti-alias filter on the housing channels: a true Butterworth, and enough of it."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from simcore import kernels as K
+from simcore.bearing import load_bearing
+from simcore.model import ANTI_ALIAS_FRACTION, ModelOptions, OperatingPoint, build_parameters
+
+
+def _response(params: np.ndarray, f_hz: np.ndarray) -> np.ndarray:
+    """|H(j2πf)| of the cascade the kernel integrates: each section x' = ω_c·v,
+    v' = ω_c·(u - x - 2ζ·v), i.e. H_k(s) = ω_c²/(s² + 2ζ_k·ω_c·s + ω_c²)."""
+    wc = params[K.P_FILTER_OMEGA]
+    s = 2j * math.pi * f_hz
+    h = np.ones_like(s)
+    for k in range(K.FILTER_ORDER // 2):
+        zeta = params[K.P_FILTER_ZETA + k]
+        h *= wc**2 / (s**2 + 2 * zeta * wc * s + wc**2)
+    return np.abs(h)
+
+
+@pytest.mark.parametrize("fs_hz", [12000.0, 48000.0])
+def test_filter_is_a_butterworth(fs_hz):
+    b = load_bearing("niu2017")
+    p = build_parameters(b, OperatingPoint(5000.0, 1000.0, 0.0), ModelOptions(), fs_hz)
+    fc = ANTI_ALIAS_FRACTION * fs_hz
+    f = np.geomspace(10.0, 100_000.0, 400)
+    # Closed form: |H| = 1/sqrt(1 + (f/fc)^(2N)). Rounding only separates the two.
+    n = K.FILTER_ORDER
+    np.testing.assert_allclose(_response(p, f), 1 / np.sqrt(1 + (f / fc) ** (2 * n)), rtol=1e-10)
+
+
+def test_ball_contact_modes_cannot_alias_into_the_band():
+    """At fs = 12 kHz: the ball-contact modes (15-50 kHz) are attenuated by more than 110 dB;
+    whatever would alias into the band below 0.25·fs (from 0.75·fs up) by more than 60 dB, and
+    into the band edge 0.4·fs (from 0.6·fs) by more than 40 dB; the band below 0.25·fs keeps its
+    amplitude within 0.01 dB."""
+    fs = 12000.0
+    p = build_parameters(load_bearing("niu2017"), OperatingPoint(5000.0, 1000.0, 0.0),
+                         ModelOptions(), fs)
+    modes = _response(p, np.linspace(15_000.0, 50_000.0, 200))
+    assert 20 * np.log10(modes.max()) < -110
+    in_band_alias = _response(p, np.array([0.75 * fs]))[0]
+    assert 20 * np.log10(in_band_alias) < -60
+    edge_alias = _response(p, np.array([fs - ANTI_ALIAS_FRACTION * fs]))[0]
+    assert 20 * np.log10(edge_alias) < -40
+    band = _response(p, np.linspace(1.0, 0.25 * fs, 200))
+    assert 20 * np.log10(band.min()) > -0.01
