@@ -35,7 +35,7 @@ TRACTION_NIU2017 = 0  # μ = μ_max·min(u/u_sat, 1): paper Eq. 18 (μ_max = 0.0
 TRACTION_COULOMB = 1  # μ = μ_max·u/sqrt(u² + u_reg²): regularised Coulomb friction
 
 #: Size of the per-contact diagnostics record written by race_contact (see its docstring).
-CONTACT_DIAG_SIZE = 19
+CONTACT_DIAG_SIZE = 21
 
 
 # ---------------------------------------------------------------------------------------------
@@ -155,6 +155,140 @@ def cos_sin_small(x):
 
 
 # ---------------------------------------------------------------------------------------------
+# Ball defect: a circular pit on one ball (seed paper Sect. 2.2, Eqs. 10-16)
+# ---------------------------------------------------------------------------------------------
+PIT_ACTIVE = 0
+PIT_DIRECTION = 1  # 3: unit vector to the pit centre, ball-fixed frame
+PIT_HALF_ANGLE = 4  # θ_d = arcsin(w_d/D) [rad]
+PIT_RIM_POINTS = 5  # 0: exact maximum over the rim; N: the paper's N equally spaced rim points
+PIT_SIZE = 6
+
+# Race spall (see race_contact); reserved layout, SPALL_RACE < 0 for none.
+SPALL_RACE = 0
+SPALL_SIZE = 8
+
+
+@njit(cache=True, error_model="numpy")
+def rotate_to_body(q, v0, v1, v2):
+    """Components in the body frame of an inertial vector (q rotates body -> inertial)."""
+    w, x, y, z = q[0], q[1], q[2], q[3]
+    # R^T v, R the rotation matrix of q (see quat_to_matrix).
+    xx, yy, zz = x * x, y * y, z * z
+    xy, xz, yz = x * y, x * z, y * z
+    wx, wy, wz = w * x, w * y, w * z
+    b0 = (1.0 - 2.0 * (yy + zz)) * v0 + 2.0 * (xy + wz) * v1 + 2.0 * (xz - wy) * v2
+    b1 = 2.0 * (xy - wz) * v0 + (1.0 - 2.0 * (xx + zz)) * v1 + 2.0 * (yz + wx) * v2
+    b2 = 2.0 * (xz + wy) * v0 + 2.0 * (yz - wx) * v1 + (1.0 - 2.0 * (xx + yy)) * v2
+    return b0, b1, b2
+
+
+@njit(cache=True, error_model="numpy")
+def rotate_to_inertial(q, b0, b1, b2):
+    """Inertial components of a body-frame vector (q rotates body -> inertial)."""
+    w, x, y, z = q[0], q[1], q[2], q[3]
+    xx, yy, zz = x * x, y * y, z * z
+    xy, xz, yz = x * y, x * z, y * z
+    wx, wy, wz = w * x, w * y, w * z
+    v0 = (1.0 - 2.0 * (yy + zz)) * b0 + 2.0 * (xy - wz) * b1 + 2.0 * (xz + wy) * b2
+    v1 = 2.0 * (xy + wz) * b0 + (1.0 - 2.0 * (xx + zz)) * b1 + 2.0 * (yz - wx) * b2
+    v2 = 2.0 * (xz - wy) * b0 + 2.0 * (yz + wx) * b1 + (1.0 - 2.0 * (xx + yy)) * b2
+    return v0, v1, v2
+
+
+@njit(cache=True, error_model="numpy")
+def pit_rim_interference(u0, u1, u2, dist, half, groove_radius, ball_quat, pit):
+    """Angle θ_b between contact normal and pit, and the rim interference of Eq. 16.
+
+    With r_bc = dist·u the ball centre seen from the groove-curvature centre (u the unit vector
+    from the ball centre towards the contact, inertial axes), a rim point p = b + (D/2)·n_p lies
+    at |r_bc + (D/2)·n_p| from the curvature centre, so its interference with the groove is
+    δ_bp = |r_bc + (D/2)·n_p| - f·D (Eq. 16). The rim is the circle of angular radius θ_d about
+    the pit direction e; |r_bc + (D/2)·n_p|² = dist² + (D/2)² + 2·dist·(D/2)·(u·n_p), so the
+    maximum over the rim is at the rim point nearest to u, on the great circle from e through u,
+    at the angle θ_d - θ_b beyond u. With pit[PIT_RIM_POINTS] = N > 0 the maximum is instead
+    taken over N equally spaced rim points, as in the paper (this converges to the exact
+    maximum as 1/N²).
+
+    Returns
+    -------
+    theta_b : float
+        Angle between u and the pit direction [rad] (Eq. 13).
+    delta : float
+        Rim interference [m] (meaningful while θ_b < θ_d).
+    n0, n1, n2 : float
+        Unit vector from the ball centre to the governing rim point (inertial).
+    w0, w1, w2 : float
+        Unit groove normal at that rim point (from the curvature centre through it).
+    """
+    theta_d = pit[PIT_HALF_ANGLE]
+    e0, e1, e2 = rotate_to_inertial(ball_quat, pit[PIT_DIRECTION], pit[PIT_DIRECTION + 1],
+                                    pit[PIT_DIRECTION + 2])
+    cos_b = u0 * e0 + u1 * e1 + u2 * e2
+    cos_b = min(max(cos_b, -1.0), 1.0)
+    theta_b = math.acos(cos_b)
+    if theta_b >= theta_d:
+        return theta_b, 0.0, u0, u1, u2, u0, u1, u2
+    n_points = int(pit[PIT_RIM_POINTS])
+    if n_points <= 0:
+        # t: unit vector perpendicular to u in the plane (u, e), pointing away from e.
+        t0 = u0 * cos_b - e0
+        t1 = u1 * cos_b - e1
+        t2 = u2 * cos_b - e2
+        tn = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+        if tn < 1e-12:
+            # Pit centred on the contact: every rim point is as close; take one across u.
+            if abs(u0) < 0.9:
+                t0, t1, t2 = cross(u0, u1, u2, 1.0, 0.0, 0.0)
+            else:
+                t0, t1, t2 = cross(u0, u1, u2, 0.0, 1.0, 0.0)
+            tn = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+        t0 /= tn
+        t1 /= tn
+        t2 /= tn
+        gap = theta_d - theta_b
+        c = math.cos(gap)
+        s = math.sin(gap)
+        n0 = c * u0 + s * t0
+        n1 = c * u1 + s * t1
+        n2 = c * u2 + s * t2
+    else:
+        # Rim points e·cos θ_d + (f1·cos φ + f2·sin φ)·sin θ_d, with f1, f2 ⊥ e.
+        if abs(e0) < 0.9:
+            f10, f11, f12 = cross(e0, e1, e2, 1.0, 0.0, 0.0)
+        else:
+            f10, f11, f12 = cross(e0, e1, e2, 0.0, 1.0, 0.0)
+        fn = math.sqrt(f10 * f10 + f11 * f11 + f12 * f12)
+        f10 /= fn
+        f11 /= fn
+        f12 /= fn
+        f20, f21, f22 = cross(e0, e1, e2, f10, f11, f12)
+        ct = math.cos(theta_d)
+        st = math.sin(theta_d)
+        best = -2.0
+        n0 = u0
+        n1 = u1
+        n2 = u2
+        for k in range(n_points):
+            phi = 2.0 * math.pi * k / n_points
+            cp = math.cos(phi) * st
+            sp = math.sin(phi) * st
+            p0 = ct * e0 + cp * f10 + sp * f20
+            p1 = ct * e1 + cp * f11 + sp * f21
+            p2 = ct * e2 + cp * f12 + sp * f22
+            dot = p0 * u0 + p1 * u1 + p2 * u2
+            if dot > best:
+                best = dot
+                n0 = p0
+                n1 = p1
+                n2 = p2
+    r0 = dist * u0 + half * n0
+    r1 = dist * u1 + half * n1
+    r2 = dist * u2 + half * n2
+    rn = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
+    return theta_b, rn - groove_radius, n0, n1, n2, r0 / rn, r1 / rn, r2 / rn
+
+
+# ---------------------------------------------------------------------------------------------
 # Traction law
 # ---------------------------------------------------------------------------------------------
 @njit(cache=True, error_model="numpy")
@@ -204,7 +338,7 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
                  groove_axial_m, groove_radius_m, groove_factor, ball_diameter_m,
                  pitch_diameter_m, race, stiffness, damping_ratio, compliance_per_pa,
                  strip_nodes, strip_weights, law, law_coefficients, diagnostics, force, moment,
-                 diag):
+                 diag, ball_quat, pit):
     """Normal and traction forces of one ball on one race groove.
 
     The race is a body whose axis stays along x (no tilt), centred at ``race_pos`` and turning
@@ -255,13 +389,25 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
     force, moment : ndarray (3,)
         Output: force on the ball [N] and moment on the ball about its centre [N·m]. The race
         receives -force at the contact, i.e. its moment follows from ``diag``.
+    ball_quat : ndarray (4,)
+        The ball's attitude (body -> inertial), used when it carries a pit.
+    pit : ndarray (PIT_SIZE,)
+        Ball defect (seed paper Sect. 2.2): pit[PIT_ACTIVE] = 1 if this ball carries a pit,
+        pit[PIT_DIRECTION:+3] the unit vector from the ball centre to the pit centre in the
+        ball-fixed frame, pit[PIT_HALF_ANGLE] = θ_d = arcsin(w_d/D) (Eq. 11). When the angle
+        θ_b between the contact normal and the pit direction (Eqs. 12-13) is below θ_d, the
+        race meets the pit's rim instead of the ball surface: the approach becomes the rim
+        interference of Eq. 16, maximised over the rim (see :func:`pit_rim_interference`), the
+        normal force acts at that rim point along the groove normal there, and the traction is
+        integrated as usual with the reduced load.
     diag : ndarray (CONTACT_DIAG_SIZE,)
         Output: [0] δ [m], [1] Q [N], [2] contact angle [rad], [3] a [m], [4] b [m],
         [5] p_max [Pa], [6:9] contact point [m], [9:12] traction force on the ball [N],
         [12:15] v_x and [15:18] v_y (ball minus race) at A1 (x_k = +a), Ok (0) and A2 (-a)
         [m/s] (A1 at +a reproduces the orientation of the paper's Tables 3 and 5); [18] rolling
-        centres, counted as the paper does from the signs of v_y at A1, Ok and A2.
-        All zero when there is no contact.
+        centres, counted as the paper does from the signs of v_y at A1, Ok and A2; [19] θ_b of
+        the pit for this race [rad] (only with a pit; π otherwise); [20] 1 while the pit is
+        under the contact (θ_b < θ_d), else 0. All else zero when there is no contact.
 
     Returns
     -------
@@ -286,6 +432,7 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
     dist = math.sqrt(vx * vx + vr * vr)
     half = 0.5 * ball_diameter_m
     delta = dist - (groove_factor - 0.5) * ball_diameter_m
+    diag[19] = math.pi
     if delta <= 0.0:
         return False
     # Unit vector from the ball centre towards the contact point (zk), in the azimuthal plane.
@@ -294,6 +441,28 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
     zk0 = ux
     zk1 = ur * ery
     zk2 = ur * erz
+    # Point of application of the normal force (relative to the ball centre) and its line.
+    lever0 = half * zk0
+    lever1 = half * zk1
+    lever2 = half * zk2
+    nx = zk0
+    ny = zk1
+    nz = zk2
+    if pit[PIT_ACTIVE] > 0.0:
+        theta_b, rim_delta, n0, n1, n2, w0, w1, w2 = pit_rim_interference(
+            zk0, zk1, zk2, dist, half, groove_factor * ball_diameter_m, ball_quat, pit)
+        diag[19] = theta_b
+        if theta_b < pit[PIT_HALF_ANGLE]:
+            diag[20] = 1.0
+            delta = rim_delta
+            if delta <= 0.0:
+                return False  # the pit unloads this contact
+            lever0 = half * n0
+            lever1 = half * n1
+            lever2 = half * n2
+            nx = w0
+            ny = w1
+            nz = w2
     # Rolling direction yk = e_t = e_x × e_r, and major axis xk = yk × zk.
     yk0 = 0.0
     yk1 = -erz
@@ -304,15 +473,21 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
     rel_v1 = ball_vel[1] - race_vel[1]
     rel_v2 = ball_vel[2] - race_vel[2]
     # The curvature centre also moves with the ball's azimuth, but only tangentially to zk.
-    delta_rate = rel_v0 * zk0 + rel_v1 * zk1 + rel_v2 * zk2
+    delta_rate = rel_v0 * nx + rel_v1 * ny + rel_v2 * nz
     q_elastic = stiffness * delta * math.sqrt(delta)
     load = q_elastic * (1.0 + damping_ratio * delta_rate)
     if load < 0.0:
         load = 0.0
-    # Normal force on the ball pushes it away from the contact point.
-    force[0] = -load * zk0
-    force[1] = -load * zk1
-    force[2] = -load * zk2
+    # Normal force on the ball pushes it away from the contact point; off the ball centre's
+    # line only at a pit rim.
+    force[0] = -load * nx
+    force[1] = -load * ny
+    force[2] = -load * nz
+    if diag[20] > 0.0:
+        m0, m1, m2 = cross(lever0, lever1, lever2, force[0], force[1], force[2])
+        moment[0] += m0
+        moment[1] += m1
+        moment[2] += m2
     # cos α = ±u_r (the radial component of zk): no trigonometry needed.
     a, b = hertz_ellipse_cos(load, ball_diameter_m, pitch_diameter_m, groove_factor, abs(ur),
                              race, compliance_per_pa)
@@ -387,9 +562,9 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
     force[0] += t0
     force[1] += t1
     force[2] += t2
-    moment[0] = mx * xk0 + my * yk0 + mz * zk0
-    moment[1] = mx * xk1 + my * yk1 + mz * zk1
-    moment[2] = mx * xk2 + my * yk2 + mz * zk2
+    moment[0] += mx * xk0 + my * yk0 + mz * zk0
+    moment[1] += mx * xk1 + my * yk1 + mz * zk1
+    moment[2] += mx * xk2 + my * yk2 + mz * zk2
     diag[9] = t0
     diag[10] = t1
     diag[11] = t2
@@ -475,7 +650,11 @@ P_GUIDE_FRICTION = 39
 P_GUIDE_RADIUS = 40  # cage radius at the guiding land [m]
 P_FILTER_OMEGA = 41  # anti-alias cut-off [rad/s]
 P_FILTER_ZETA = 42  # FILTER_ORDER/2 damping ratios of the Butterworth sections (42..47)
-P_POCKET_AZIMUTH = 48  # z pocket azimuths in the cage frame [rad], then their z cosines, z sines
+P_PIT_BALL = 48  # index of the ball carrying a pit, -1 for none
+P_PIT = 49  # PIT_SIZE entries: the pit (see PIT_*)
+P_NO_PIT = 55  # PIT_SIZE zeros: what the other balls see
+P_SPALL = 61  # SPALL_SIZE entries: a race spall (see SPALL_*)
+P_POCKET_AZIMUTH = 69  # z pocket azimuths in the cage frame [rad], then their z cosines, z sines
 N_SCALAR_PARAMS = P_POCKET_AZIMUTH
 # After the 3·z pocket entries: the strip abscissae (n = p[P_STRIPS]), then their load shares.
 
@@ -752,12 +931,14 @@ def bearing_rhs(t, y, p, work, dydt):
     cage_m1 = 0.0
     cage_m2 = 0.0
     cage_moment = work[W_POCKET_MOMENT:W_POCKET_MOMENT + 3]
+    pit_ball = int(p[P_PIT_BALL])
     for j in range(z):
         o = S_BALLS + BALL_STRIDE * j
         bp = y[o + B_POS:o + B_POS + 3]
         bv = y[o + B_VEL:o + B_VEL + 3]
         bq = y[o + B_QUAT:o + B_QUAT + 4]
         bw = y[o + B_OMEGA:o + B_OMEGA + 3]
+        pit = p[P_PIT:P_PIT + PIT_SIZE] if j == pit_ball else p[P_NO_PIT:P_NO_PIT + PIT_SIZE]
         fb0 = 0.0
         fb1 = 0.0
         fb2 = 0.0
@@ -767,7 +948,7 @@ def bearing_rhs(t, y, p, work, dydt):
         if race_contact(bp, bv, bw, ring_pos, ring_vel, omega_i, p[P_INNER_GROOVE_AXIAL],
                         p[P_INNER_GROOVE_RADIUS], p[P_INNER_GROOVE_FACTOR], d, dm, RACE_INNER,
                         p[P_INNER_STIFFNESS], p[P_RACE_DAMPING], p[P_INNER_COMPLIANCE],
-                        nodes, weights, law, law_c, False, force, moment, diag_i):
+                        nodes, weights, law, law_c, False, force, moment, diag_i, bq, pit):
             fb0 += force[0]
             fb1 += force[1]
             fb2 += force[2]
@@ -780,7 +961,7 @@ def bearing_rhs(t, y, p, work, dydt):
         if race_contact(bp, bv, bw, housing_pos, housing_vel, 0.0, p[P_OUTER_GROOVE_AXIAL],
                         p[P_OUTER_GROOVE_RADIUS], p[P_OUTER_GROOVE_FACTOR], d, dm, RACE_OUTER,
                         p[P_OUTER_STIFFNESS], p[P_RACE_DAMPING], p[P_OUTER_COMPLIANCE],
-                        nodes, weights, law, law_c, False, force, moment, diag_o):
+                        nodes, weights, law, law_c, False, force, moment, diag_o, bq, pit):
             fb0 += force[0]
             fb1 += force[1]
             fb2 += force[2]
@@ -948,7 +1129,9 @@ OB_CENTRES_INNER = 20  # rolling centres
 OB_CENTRES_OUTER = 21
 OB_ELLIPSE_INNER = 22  # 3: a, b [m], p_max [Pa]
 OB_ELLIPSE_OUTER = 25  # 3
-OB_STRIDE = 28
+OB_PIT_ANGLE_INNER = 28  # θ_b of the pit for the inner contact [rad] (π without a pit)
+OB_PIT_ANGLE_OUTER = 29
+OB_STRIDE = 30
 
 
 def observe_size(balls: int) -> int:
@@ -1000,20 +1183,23 @@ def bearing_observe(t, y, p, work, out):
     moment = work[W_MOMENT:W_MOMENT + 3]
     diag_i = work[W_DIAG_INNER:W_DIAG_INNER + CONTACT_DIAG_SIZE]
     diag_o = work[W_DIAG_OUTER:W_DIAG_OUTER + CONTACT_DIAG_SIZE]
+    pit_ball = int(p[P_PIT_BALL])
     for j in range(z):
         o = S_BALLS + BALL_STRIDE * j
         ob = O_BALLS + OB_STRIDE * j
         bp = y[o + B_POS:o + B_POS + 3]
         bv = y[o + B_VEL:o + B_VEL + 3]
         bw = y[o + B_OMEGA:o + B_OMEGA + 3]
+        bq = y[o + B_QUAT:o + B_QUAT + 4]
+        pit = p[P_PIT:P_PIT + PIT_SIZE] if j == pit_ball else p[P_NO_PIT:P_NO_PIT + PIT_SIZE]
         race_contact(bp, bv, bw, ring_pos, ring_vel, omega_i, p[P_INNER_GROOVE_AXIAL],
                      p[P_INNER_GROOVE_RADIUS], p[P_INNER_GROOVE_FACTOR], d, dm, RACE_INNER,
                      p[P_INNER_STIFFNESS], p[P_RACE_DAMPING], p[P_INNER_COMPLIANCE], nodes,
-                     weights, law, law_c, True, force, moment, diag_i)
+                     weights, law, law_c, True, force, moment, diag_i, bq, pit)
         race_contact(bp, bv, bw, housing_pos, housing_vel, 0.0, p[P_OUTER_GROOVE_AXIAL],
                      p[P_OUTER_GROOVE_RADIUS], p[P_OUTER_GROOVE_FACTOR], d, dm, RACE_OUTER,
                      p[P_OUTER_STIFFNESS], p[P_RACE_DAMPING], p[P_OUTER_COMPLIANCE], nodes,
-                     weights, law, law_c, True, force, moment, diag_o)
+                     weights, law, law_c, True, force, moment, diag_o, bq, pit)
         out[ob + OB_LOAD_INNER] = diag_i[1]
         out[ob + OB_LOAD_OUTER] = diag_o[1]
         out[ob + OB_ALPHA_INNER] = diag_i[2]
@@ -1036,3 +1222,5 @@ def bearing_observe(t, y, p, work, out):
         for k in range(3):
             out[ob + OB_ELLIPSE_INNER + k] = diag_i[3 + k]
             out[ob + OB_ELLIPSE_OUTER + k] = diag_o[3 + k]
+        out[ob + OB_PIT_ANGLE_INNER] = diag_i[19]
+        out[ob + OB_PIT_ANGLE_OUTER] = diag_o[19]

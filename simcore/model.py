@@ -289,6 +289,8 @@ def build_parameters(bearing: Bearing, operating: OperatingPoint, options: Model
     for k in range(sections):
         # Butterworth poles: damping ratios sin((2k+1)π/(2N)).
         p[K.P_FILTER_ZETA + k] = math.sin((2 * k + 1) * math.pi / (2 * K.FILTER_ORDER))
+    p[K.P_PIT_BALL] = -1.0
+    p[K.P_SPALL + K.SPALL_RACE] = -1.0
     z = g.balls
     p[K.P_POCKET_AZIMUTH:K.P_POCKET_AZIMUTH + z] = quasistatic.azimuth_rad
     p[K.P_POCKET_AZIMUTH + z:K.P_POCKET_AZIMUTH + 2 * z] = np.cos(quasistatic.azimuth_rad)

@@ -56,6 +56,7 @@ BALL_FIELDS = {
     "a_inner_m": K.OB_ELLIPSE_INNER, "b_inner_m": K.OB_ELLIPSE_INNER + 1,
     "pmax_inner_pa": K.OB_ELLIPSE_INNER + 2, "a_outer_m": K.OB_ELLIPSE_OUTER,
     "b_outer_m": K.OB_ELLIPSE_OUTER + 1, "pmax_outer_pa": K.OB_ELLIPSE_OUTER + 2,
+    "pit_angle_inner_rad": K.OB_PIT_ANGLE_INNER, "pit_angle_outer_rad": K.OB_PIT_ANGLE_OUTER,
 }
 
 
