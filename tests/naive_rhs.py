@@ -1,0 +1,400 @@
+"""Slow, obviously correct NumPy twin of :func:`simcore.kernels.bearing_rhs`, and the energy.
+
+Written from the physics with whole vectors (``np.cross``, rotation matrices, explicit loops
+over the balls), not from the kernel's component-wise code:
+
+- ball-race contacts: :func:`naive.race_contact` (itself tested against the kernel);
+- ball-pocket and cage-land contacts, the cage's Euler equations, the inner ring, the housing
+  (paper Eq. 17: m ÿ + c ẏ + k y = F), the quaternion kinematics and the anti-alias filter are
+  restated here, in the inertial frame wherever the kernel works in body axes, and the filter
+  as the state-space matrices of its cascade.
+
+Limitation: :func:`naive.race_contact` implements the paper's traction law (Eq. 18) only, so
+:func:`bearing_rhs` raises ``NotImplementedError`` for ``TRACTION_COULOMB`` with traction on
+(``strips > 0``); every test of the right-hand side uses the paper's law.
+
+Quaternions follow the kernel's convention, (w, x, y, z), rotating body vectors into the
+inertial frame. The cage's rotation matrix is built from the *normalised* state quaternion
+(inside an integration step the quaternion drifts off unit length), while its derivative is
+taken of the state quaternion as it is, as the kernel documents.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+import naive
+from simcore import kernels as K
+
+E_X = np.array([1.0, 0.0, 0.0])
+
+
+# ---------------------------------------------------------------------------------------------
+# Rotations
+# ---------------------------------------------------------------------------------------------
+def skew(v):
+    """Matrix of the cross product: skew(v) @ u == v × u."""
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def rotation_matrix(q):
+    """R(q) = (w² - v·v)·I + 2·v vᵀ + 2w·[v]× of the normalised quaternion q = (w, v)."""
+    q = np.asarray(q, dtype=float) / np.linalg.norm(q)
+    w, v = q[0], q[1:]
+    return (w * w - v.dot(v)) * np.eye(3) + 2.0 * np.outer(v, v) + 2.0 * w * skew(v)
+
+
+def quat_product(a, b):
+    """Hamilton product a ⊗ b of quaternions (w, x, y, z)."""
+    wa, va = a[0], np.asarray(a[1:])
+    wb, vb = b[0], np.asarray(b[1:])
+    return np.concatenate(([wa * wb - va.dot(vb)], wa * vb + wb * va + np.cross(va, vb)))
+
+
+def quat_rate_inertial(q, omega):
+    """dq/dt = ½·(0, ω) ⊗ q for an angular velocity in the inertial frame."""
+    return 0.5 * quat_product(np.concatenate(([0.0], omega)), q)
+
+
+def quat_rate_body(q, omega_body):
+    """dq/dt = ½·q ⊗ (0, ω_b) for an angular velocity in body axes."""
+    return 0.5 * quat_product(q, np.concatenate(([0.0], omega_body)))
+
+
+# ---------------------------------------------------------------------------------------------
+# Cage contacts
+# ---------------------------------------------------------------------------------------------
+def pocket_axis(cage_r, azimuth):
+    """Inertial unit vector of a pocket's axis: the cage's radial direction at its azimuth."""
+    return cage_r @ np.array([0.0, -math.sin(azimuth), math.cos(azimuth)])
+
+
+def pocket_approach(ball_pos, cage_pos, cage_r, azimuth, clearance):
+    """(δ, n): ball-centre distance from the pocket axis less half the clearance, and the unit
+    vector from the axis to the ball centre (perpendicular to the axis; None without contact)."""
+    axis = pocket_axis(cage_r, azimuth)
+    r = ball_pos - cage_pos
+    perp = r - r.dot(axis) * axis
+    dist = np.linalg.norm(perp)
+    if dist <= 0.5 * clearance:
+        return dist - 0.5 * clearance, None  # no contact (and no direction at dist = 0)
+    return dist - 0.5 * clearance, perp / dist
+
+
+def pocket_contact(ball_pos, ball_vel, ball_omega, cage_pos, cage_vel, cage_omega, cage_r,
+                   azimuth, d, clearance, stiffness, damping, friction, reg_speed):
+    """Ball in its cylindrical pocket: Hunt-Crossley normal load through the ball centre and
+    regularised Coulomb friction at the contact point. None without contact."""
+    delta, n = pocket_approach(ball_pos, cage_pos, cage_r, azimuth, clearance)
+    if delta <= 0.0:
+        return None
+    r = ball_pos - cage_pos
+    wall_vel = cage_vel + np.cross(cage_omega, r)  # pocket material at the ball centre
+    rate = (ball_vel - wall_vel).dot(n)
+    load = max(stiffness * delta**1.5 * (1.0 + damping * rate), 0.0)
+    normal = -load * n
+    lever = 0.5 * d * n  # ball centre -> contact point
+    slip = (ball_vel + np.cross(ball_omega, lever)) - (cage_vel + np.cross(cage_omega, r + lever))
+    slip_t = slip - slip.dot(n) * n
+    fric = np.zeros(3)
+    if friction > 0.0:
+        fric = -friction * load * slip_t / math.sqrt(slip_t.dot(slip_t) + reg_speed**2)
+    return {
+        "load": load, "delta": delta, "force": normal + fric,
+        "moment_ball": np.cross(lever, fric),
+        # The cage receives -normal on the line through the ball centre and -fric at the point.
+        "moment_cage": np.cross(r, -normal) + np.cross(r + lever, -fric),
+    }
+
+
+def guide_approach(cage_pos, land_pos, clearance):
+    """(δ, u): radial offset of the cage centre from the land axis (in y, z) less half the
+    diametral clearance, and the unit radial vector of that offset (None without contact)."""
+    e = cage_pos - land_pos
+    e = e - e.dot(E_X) * E_X
+    offset = np.linalg.norm(e)
+    if offset <= 0.5 * clearance:
+        return offset - 0.5 * clearance, None  # no contact (and no direction at offset = 0)
+    return offset - 0.5 * clearance, e / offset
+
+
+def guide_contact(cage_pos, cage_vel, cage_omega, land_pos, land_vel, land_spin, radius,
+                  clearance, stiffness, damping, friction, reg_speed, outer):
+    """Cage rim on its guiding land (rigid cylinder about x): linear spring-damper load and
+    regularised Coulomb friction at the rim point. None without contact."""
+    delta, u = guide_approach(cage_pos, land_pos, clearance)
+    if delta <= 0.0:
+        return None
+    rate = (cage_vel - land_vel).dot(u)
+    load = max(stiffness * delta + damping * rate, 0.0)
+    lever = (radius if outer else -radius) * u  # cage centre -> contact point on the rim
+    point = cage_pos + lever
+    v_cage = cage_vel + np.cross(cage_omega, lever)
+    v_land = land_vel + np.cross(land_spin * E_X, point - land_pos)
+    slip = v_cage - v_land
+    slip_t = slip - slip.dot(u) * u
+    fric = np.zeros(3)
+    if friction > 0.0:
+        fric = -friction * load * slip_t / math.sqrt(slip_t.dot(slip_t) + reg_speed**2)
+    force = -load * u + fric
+    return {"load": load, "delta": delta, "force": force, "moment": np.cross(lever, force)}
+
+
+# ---------------------------------------------------------------------------------------------
+# State unpacking
+# ---------------------------------------------------------------------------------------------
+def unpack(y, p):
+    """Bodies of the state vector as named vectors (copies)."""
+    z = int(p[K.P_BALLS])
+    s = {
+        "ring_pos": y[K.S_RING_POS:K.S_RING_POS + 3].copy(),
+        "ring_vel": y[K.S_RING_VEL:K.S_RING_VEL + 3].copy(),
+        "housing_pos": np.array([0.0, y[K.S_HOUSING_POS], y[K.S_HOUSING_POS + 1]]),
+        "housing_vel": np.array([0.0, y[K.S_HOUSING_VEL], y[K.S_HOUSING_VEL + 1]]),
+        "cage_pos": y[K.S_CAGE_POS:K.S_CAGE_POS + 3].copy(),
+        "cage_vel": y[K.S_CAGE_VEL:K.S_CAGE_VEL + 3].copy(),
+        "cage_q": y[K.S_CAGE_QUAT:K.S_CAGE_QUAT + 4].copy(),
+        "cage_wb": y[K.S_CAGE_OMEGA:K.S_CAGE_OMEGA + 3].copy(),
+        "balls": [],
+    }
+    for j in range(z):
+        o = K.S_BALLS + K.BALL_STRIDE * j
+        s["balls"].append({
+            "pos": y[o + K.B_POS:o + K.B_POS + 3].copy(),
+            "vel": y[o + K.B_VEL:o + K.B_VEL + 3].copy(),
+            "q": y[o + K.B_QUAT:o + K.B_QUAT + 4].copy(),
+            "omega": y[o + K.B_OMEGA:o + K.B_OMEGA + 3].copy(),
+        })
+    return s
+
+
+def _race_args(p, race):
+    if race == "inner":
+        return (p[K.P_INNER_GROOVE_AXIAL], p[K.P_INNER_GROOVE_RADIUS],
+                p[K.P_INNER_GROOVE_FACTOR], p[K.P_INNER_STIFFNESS], p[K.P_INNER_COMPLIANCE])
+    return (p[K.P_OUTER_GROOVE_AXIAL], p[K.P_OUTER_GROOVE_RADIUS], p[K.P_OUTER_GROOVE_FACTOR],
+            p[K.P_OUTER_STIFFNESS], p[K.P_OUTER_COMPLIANCE])
+
+
+def race_contacts(ball, s, p):
+    """naive.race_contact of one ball on the inner and outer race: (inner, outer) dicts/None."""
+    d, dm = p[K.P_BALL_DIAMETER], p[K.P_PITCH_DIAMETER]
+    strips = int(p[K.P_STRIPS])
+    if strips > 0 and int(p[K.P_TRACTION_LAW]) != K.TRACTION_NIU2017:
+        raise NotImplementedError("naive.race_contact implements the paper's traction law only")
+    mu_max, u_sat = p[K.P_TRACTION_C0], p[K.P_TRACTION_C1]
+    out = []
+    for race, pos, vel, spin in (("inner", s["ring_pos"], s["ring_vel"], p[K.P_SHAFT_SPEED]),
+                                 ("outer", s["housing_pos"], s["housing_vel"], 0.0)):
+        gx, gr, f, k, eta = _race_args(p, race)
+        out.append(naive.race_contact(ball["pos"], ball["vel"], ball["omega"], pos, vel, spin,
+                                      gx, gr, f, d, dm, race, k, p[K.P_RACE_DAMPING], eta,
+                                      strips, mu_max, u_sat))
+    return out[0], out[1]
+
+
+# ---------------------------------------------------------------------------------------------
+# Anti-alias filter
+# ---------------------------------------------------------------------------------------------
+def filter_matrices(p):
+    """(A, B) of one channel's cascade, ds/dt = A s + B u, states (x_k, v_k) per section:
+    section k is x'' + 2ζ_k ω_c x' + ω_c² x = ω_c² u_k with v = x'/ω_c, fed by u_{k+1} = x_k."""
+    n = K.FILTER_ORDER
+    wc = p[K.P_FILTER_OMEGA]
+    a = np.zeros((n, n))
+    b = np.zeros(n)
+    for k in range(n // 2):
+        ix, iv = 2 * k, 2 * k + 1
+        zeta = p[K.P_FILTER_ZETA + k]
+        a[ix, iv] = wc
+        a[iv, ix] = -wc
+        a[iv, iv] = -2.0 * zeta * wc
+        if k == 0:
+            b[iv] = wc
+        else:
+            a[iv, 2 * (k - 1)] = wc  # driven by the previous section's output
+    return a, b
+
+
+# ---------------------------------------------------------------------------------------------
+# Right-hand side
+# ---------------------------------------------------------------------------------------------
+def bearing_rhs(t, y, p, counts=None):
+    """Twin of simcore.kernels.bearing_rhs: returns dy/dt.
+
+    ``counts``, if a dict, is incremented per contact type that is active:
+    "inner", "outer", "pocket", "guide" (and "balls", the number of balls seen).
+    """
+    y = np.asarray(y, dtype=float)
+    z = int(p[K.P_BALLS])
+    d = p[K.P_BALL_DIAMETER]
+    m_ball, j_ball = p[K.P_BALL_MASS], p[K.P_BALL_INERTIA]
+    s = unpack(y, p)
+    dydt = np.zeros_like(y)
+    cage_r = rotation_matrix(s["cage_q"])
+    cage_w = cage_r @ s["cage_wb"]  # inertial angular velocity of the cage
+
+    ring_force = np.array([p[K.P_AXIAL_LOAD], 0.0, -p[K.P_RADIAL_LOAD]])
+    housing_force = np.zeros(3)
+    cage_force = np.zeros(3)
+    cage_moment = np.zeros(3)
+    tally = {"inner": 0, "outer": 0, "pocket": 0, "guide": 0, "balls": z}
+
+    for j, ball in enumerate(s["balls"]):
+        force = np.zeros(3)
+        moment = np.zeros(3)
+        inner, outer = race_contacts(ball, s, p)
+        if inner is not None:
+            tally["inner"] += 1
+            force += inner["force"]
+            moment += inner["moment"]
+            ring_force -= inner["force"]  # action and reaction
+        if outer is not None:
+            tally["outer"] += 1
+            force += outer["force"]
+            moment += outer["moment"]
+            housing_force -= outer["force"]  # its x part goes into the (axially fixed) frame
+        pocket = pocket_contact(ball["pos"], ball["vel"], ball["omega"], s["cage_pos"],
+                                s["cage_vel"], cage_w, cage_r, p[K.P_POCKET_AZIMUTH + j], d,
+                                p[K.P_POCKET_CLEARANCE], p[K.P_POCKET_STIFFNESS],
+                                p[K.P_POCKET_DAMPING], p[K.P_POCKET_FRICTION],
+                                p[K.P_FRICTION_REG_SPEED])
+        if pocket is not None:
+            tally["pocket"] += 1
+            force += pocket["force"]
+            moment += pocket["moment_ball"]
+            cage_force -= pocket["force"]
+            cage_moment += pocket["moment_cage"]
+        o = K.S_BALLS + K.BALL_STRIDE * j
+        dydt[o + K.B_POS:o + K.B_POS + 3] = ball["vel"]
+        dydt[o + K.B_VEL:o + K.B_VEL + 3] = force / m_ball
+        dydt[o + K.B_QUAT:o + K.B_QUAT + 4] = quat_rate_inertial(ball["q"], ball["omega"])
+        dydt[o + K.B_OMEGA:o + K.B_OMEGA + 3] = moment / j_ball  # isotropic: dL/dt = J dω/dt
+
+    guide = int(p[K.P_GUIDE])
+    if guide != K.GUIDE_NONE:
+        outer_land = guide == K.GUIDE_OUTER
+        if outer_land:
+            land = (s["housing_pos"], s["housing_vel"], 0.0)
+        else:
+            land = (s["ring_pos"], s["ring_vel"], p[K.P_SHAFT_SPEED])
+        g = guide_contact(s["cage_pos"], s["cage_vel"], cage_w, *land, p[K.P_GUIDE_RADIUS],
+                          p[K.P_GUIDE_CLEARANCE], p[K.P_GUIDE_STIFFNESS],
+                          p[K.P_GUIDE_DAMPING], p[K.P_GUIDE_FRICTION],
+                          p[K.P_FRICTION_REG_SPEED], outer_land)
+        if g is not None:
+            tally["guide"] += 1
+            cage_force += g["force"]
+            cage_moment += g["moment"]
+            if outer_land:
+                housing_force -= g["force"]
+            else:
+                ring_force -= g["force"]
+
+    # Inner ring: free translation, prescribed rotation.
+    dydt[K.S_RING_POS:K.S_RING_POS + 3] = s["ring_vel"]
+    dydt[K.S_RING_VEL:K.S_RING_VEL + 3] = ring_force / p[K.P_RING_MASS]
+    dydt[K.S_RING_ANGLE] = p[K.P_SHAFT_SPEED]
+
+    # Housing, Eq. 17: m ÿ + c ẏ + k y = F in y and z.
+    yh, vh = s["housing_pos"][1:], s["housing_vel"][1:]
+    acc_h = (housing_force[1:] - p[K.P_HOUSING_DAMPING] * vh
+             - p[K.P_HOUSING_STIFFNESS] * yh) / p[K.P_HOUSING_MASS]
+    dydt[K.S_HOUSING_POS:K.S_HOUSING_POS + 2] = vh
+    dydt[K.S_HOUSING_VEL:K.S_HOUSING_VEL + 2] = acc_h
+
+    # Cage: Newton in inertial axes; Euler in body axes, I·ω̇ + ω × (I·ω) = M_body.
+    dydt[K.S_CAGE_POS:K.S_CAGE_POS + 3] = s["cage_vel"]
+    dydt[K.S_CAGE_VEL:K.S_CAGE_VEL + 3] = cage_force / p[K.P_CAGE_MASS]
+    inertia = np.diag([p[K.P_CAGE_INERTIA_AXIAL], p[K.P_CAGE_INERTIA_DIAMETRAL],
+                       p[K.P_CAGE_INERTIA_DIAMETRAL]])
+    wb = s["cage_wb"]
+    m_body = cage_r.T @ cage_moment
+    dydt[K.S_CAGE_OMEGA:K.S_CAGE_OMEGA + 3] = np.linalg.solve(
+        inertia, m_body - np.cross(wb, inertia @ wb))
+    dydt[K.S_CAGE_QUAT:K.S_CAGE_QUAT + 4] = quat_rate_body(s["cage_q"], wb)
+
+    # Anti-alias filter: driven by the housing's displacement, velocity and acceleration.
+    a_f, b_f = filter_matrices(p)
+    inputs = [yh[0], yh[1], vh[0], vh[1], acc_h[0], acc_h[1]]
+    for ch, u in enumerate(inputs):
+        sl = slice(K.S_FILTER + K.FILTER_ORDER * ch, K.S_FILTER + K.FILTER_ORDER * (ch + 1))
+        dydt[sl] = a_f @ y[sl] + b_f * u
+
+    if counts is not None:
+        for key, value in tally.items():
+            counts[key] = counts.get(key, 0) + value
+    return dydt
+
+
+# ---------------------------------------------------------------------------------------------
+# Energy
+# ---------------------------------------------------------------------------------------------
+def race_approach(ball_pos, race_pos, groove_axial, groove_radius, f, d):
+    """Hertz approach δ of a ball on a race groove (negative: a gap) [m]."""
+    rel = ball_pos - race_pos
+    radial = rel - rel.dot(E_X) * E_X
+    centre = race_pos + groove_axial * E_X + groove_radius * radial / np.linalg.norm(radial)
+    return np.linalg.norm(ball_pos - centre) - (f - 0.5) * d
+
+
+def energy_terms(y, p):
+    """Kinetic and potential energies of the bearing [J], by term.
+
+    Keys: "kin_balls_translation", "kin_balls_rotation", "kin_cage_translation",
+    "kin_cage_rotation", "kin_ring", "kin_housing", "pot_race", "pot_pocket", "pot_guide",
+    "pot_housing", "pot_loads". The inner ring's (prescribed, constant) rotation and the filter
+    states are left out.
+    """
+    s = unpack(y, p)
+    d = p[K.P_BALL_DIAMETER]
+    m_ball, j_ball = p[K.P_BALL_MASS], p[K.P_BALL_INERTIA]
+    inertia = np.array([p[K.P_CAGE_INERTIA_AXIAL], p[K.P_CAGE_INERTIA_DIAMETRAL],
+                        p[K.P_CAGE_INERTIA_DIAMETRAL]])
+    cage_r = rotation_matrix(s["cage_q"])
+    e = dict.fromkeys(("kin_balls_translation", "kin_balls_rotation", "pot_race",
+                       "pot_pocket", "pot_guide"), 0.0)
+    for j, ball in enumerate(s["balls"]):
+        e["kin_balls_translation"] += 0.5 * m_ball * ball["vel"].dot(ball["vel"])
+        e["kin_balls_rotation"] += 0.5 * j_ball * ball["omega"].dot(ball["omega"])
+        for race, pos in (("inner", s["ring_pos"]), ("outer", s["housing_pos"])):
+            gx, gr, f, k, _ = _race_args(p, race)
+            delta = race_approach(ball["pos"], pos, gx, gr, f, d)
+            if delta > 0.0:
+                e["pot_race"] += 0.4 * k * delta**2.5
+        delta, _ = pocket_approach(ball["pos"], s["cage_pos"], cage_r,
+                                   p[K.P_POCKET_AZIMUTH + j], p[K.P_POCKET_CLEARANCE])
+        if delta > 0.0:
+            e["pot_pocket"] += 0.4 * p[K.P_POCKET_STIFFNESS] * delta**2.5
+    guide = int(p[K.P_GUIDE])
+    if guide != K.GUIDE_NONE:
+        land = s["housing_pos"] if guide == K.GUIDE_OUTER else s["ring_pos"]
+        delta, _ = guide_approach(s["cage_pos"], land, p[K.P_GUIDE_CLEARANCE])
+        if delta > 0.0:
+            e["pot_guide"] = 0.5 * p[K.P_GUIDE_STIFFNESS] * delta**2
+    e["kin_cage_translation"] = 0.5 * p[K.P_CAGE_MASS] * s["cage_vel"].dot(s["cage_vel"])
+    e["kin_cage_rotation"] = 0.5 * float(np.sum(inertia * s["cage_wb"] ** 2))
+    e["kin_ring"] = 0.5 * p[K.P_RING_MASS] * s["ring_vel"].dot(s["ring_vel"])
+    e["kin_housing"] = 0.5 * p[K.P_HOUSING_MASS] * s["housing_vel"].dot(s["housing_vel"])
+    e["pot_housing"] = 0.5 * p[K.P_HOUSING_STIFFNESS] * s["housing_pos"].dot(s["housing_pos"])
+    # Load (F_a, 0, -F_r) on the inner ring: potential -F·r.
+    e["pot_loads"] = -(p[K.P_AXIAL_LOAD] * s["ring_pos"][0]
+                       - p[K.P_RADIAL_LOAD] * s["ring_pos"][2])
+    return e
+
+
+def mechanical_energy(y, params):
+    """Total mechanical energy of the bearing [J] (the sum of :func:`energy_terms`)."""
+    return float(sum(energy_terms(y, params).values()))
+
+
+def linear_momentum(y, p):
+    """Linear momentum [kg·m/s] of balls + cage + inner ring + housing (housing: y, z only)."""
+    s = unpack(y, p)
+    total = p[K.P_CAGE_MASS] * s["cage_vel"] + p[K.P_RING_MASS] * s["ring_vel"]
+    total = total + p[K.P_HOUSING_MASS] * s["housing_vel"]
+    for ball in s["balls"]:
+        total = total + p[K.P_BALL_MASS] * ball["vel"]
+    return total
