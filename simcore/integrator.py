@@ -19,12 +19,13 @@ first-class arguments (numba compiles one specialisation of the kernel per combi
 ``observe(t, y, params, work, out_row) -> None``
     Writes derived quantities of the (interpolated) state at an output time into one row of
     the output array.
-``post_step(t, y, params) -> None``
+``post_step(t, y, params, work) -> None``
     Called after every accepted step; may modify ``y`` in place (e.g. renormalise
-    quaternions). It must be a projection that changes ``y`` only by O(local error): the
-    FSAL stage ``f(t, y)`` computed *before* the projection is reused as the first stage of
-    the next step, and the samples inside the step are taken from the unprojected
-    interpolant, both of which are consistent only to that order.
+    quaternions) and record per-step information in ``work`` (e.g. an event log). It must
+    be a projection that changes ``y`` only by O(local error): the FSAL stage ``f(t, y)``
+    computed *before* the projection is reused as the first stage of the next step, and the
+    samples inside the step are taken from the unprojected interpolant, both of which are
+    consistent only to that order.
 
 The loop of :func:`_integrate_kernel` does not allocate: all work arrays are allocated once
 when it starts.
@@ -313,7 +314,7 @@ def observe_state(t, y, params, work, out_row):
 
 
 @_jit_cached
-def noop_post_step(t, y, params):
+def noop_post_step(t, y, params, work):
     """Post-step hook that does nothing.
 
     Parameters
@@ -461,7 +462,8 @@ def _integrate_kernel(rhs, observe, post_step, t0, y0, t_end, rtol, atol, h0, h_
     observe : jitted function
         ``observe(t, y, params, work, out_row) -> None``.
     post_step : jitted function
-        ``post_step(t, y, params) -> None``; a projection changing y by O(local error).
+        ``post_step(t, y, params, work) -> None``; a projection changing y by O(local
+        error), which may also log into ``work``.
     t0 : float
         Initial time [s].
     y0 : ndarray of float64, shape (n,)
@@ -484,7 +486,7 @@ def _integrate_kernel(rhs, observe, post_step, t0, y0, t_end, rtol, atol, h0, h_
         If True take steps of exactly h0 (the last one shortened to end on t_end), with no
         error control; h_min and h_max are ignored.
     params, work : ndarray of float64, shape (*,)
-        Passed unchanged to rhs, observe (and params to post_step).
+        Passed unchanged to rhs, observe and post_step.
     t_out0 : float
         First output time [s], >= t0.
     fs_out : float
@@ -643,7 +645,7 @@ def _integrate_kernel(rhs, observe, post_step, t0, y0, t_end, rtol, atol, h0, h_
             observe(tk, y_stage, params, work, out[k_out])
             k_out += 1
 
-        post_step(t_new, y_new, params)
+        post_step(t_new, y_new, params, work)
         if not _all_finite(y_new):
             return STATUS_NONFINITE, t, y, h, n_steps, n_rejected, n_rhs, k_out
 
@@ -811,7 +813,7 @@ def integrate(rhs, y0, t_span, *, rtol, atol, fs_out_hz, params=None, work=None,
     max_steps : int, optional
         Bound on attempted (accepted + rejected) steps [-], >= 1.
     post_step : numba @njit function, optional
-        ``post_step(t, y, params) -> None`` after each accepted step; may modify ``y`` in
+        ``post_step(t, y, params, work) -> None`` after each accepted step; may modify ``y`` in
         place but must be a projection that changes it only by O(local error) (e.g. quaternion
         renormalisation). Default :func:`noop_post_step`.
     fixed_step : bool, optional

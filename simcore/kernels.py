@@ -35,7 +35,7 @@ TRACTION_NIU2017 = 0  # μ = μ_max·min(u/u_sat, 1): paper Eq. 18 (μ_max = 0.0
 TRACTION_COULOMB = 1  # μ = μ_max·u/sqrt(u² + u_reg²): regularised Coulomb friction
 
 #: Size of the per-contact diagnostics record written by race_contact (see its docstring).
-CONTACT_DIAG_SIZE = 21
+CONTACT_DIAG_SIZE = 22
 
 
 # ---------------------------------------------------------------------------------------------
@@ -163,8 +163,16 @@ PIT_HALF_ANGLE = 4  # θ_d = arcsin(w_d/D) [rad]
 PIT_RIM_POINTS = 5  # 0: exact maximum over the rim; N: the paper's N equally spaced rim points
 PIT_SIZE = 6
 
-# Race spall (see race_contact); reserved layout, SPALL_RACE < 0 for none.
-SPALL_RACE = 0
+# ---------------------------------------------------------------------------------------------
+# Race spall: a material absence on the inner or outer raceway
+# ---------------------------------------------------------------------------------------------
+SPALL_RACE = 0  # RACE_INNER, RACE_OUTER, or -1 for none
+SPALL_AZIMUTH = 1  # centre azimuth [rad]: fixed (outer), or at ring angle 0 (inner)
+SPALL_HALF_ANGLE = 2  # circumferential half-length as an angle on the contact track [rad]
+SPALL_HALF_WIDTH_ANGLE = 3  # transverse half-width as an angle about the curvature centre [rad]
+SPALL_DEPTH = 4  # [m]
+SPALL_NOMINAL_X = 5  # unit vector of the nominal contact direction (ball centre -> contact)
+SPALL_NOMINAL_R = 6  # in the azimuthal plane: axial and radial components
 SPALL_SIZE = 8
 
 
@@ -288,6 +296,90 @@ def pit_rim_interference(u0, u1, u2, dist, half, groove_radius, ball_quat, pit):
     return theta_b, rn - groove_radius, n0, n1, n2, r0 / rn, r1 / rn, r2 / rn
 
 
+@njit(cache=True, error_model="numpy")
+def spall_current_azimuth(y, spall):
+    """Azimuth of the spall centre now: an inner-race spall turns with the ring [rad]."""
+    if spall[SPALL_RACE] == RACE_INNER:
+        return spall[SPALL_AZIMUTH] + y[S_RING_ANGLE]
+    return spall[SPALL_AZIMUTH]
+
+
+@njit(cache=True, error_model="numpy")
+def spall_interference(ball_pos, race_pos, groove_axial_m, groove_radius_m, groove_radius,
+                       half, ux, ur, ery, erz, dist, spall, spall_azimuth):
+    """Approach of a ball whose contact lies over a race spall, and where it pushes.
+
+    The spall is a rectangular absence of material on the raceway, centred at azimuth
+    ``spall_azimuth`` on the nominal contact track, ``2·half angle`` long (circumferentially)
+    and ``2·half-width angle`` wide (across the groove, about the curvature centre), and
+    ``depth`` deep. While the contact point (direction u from the ball centre) lies inside it,
+    the intact surface is gone: the ball can touch the spall floor (approach δ_b - depth) or the
+    spall's two circumferential edges, where the edge point e nearest the ball (at the
+    contact's transverse position) overlaps the ball by D/2 - |e - b|. The largest of the three
+    governs (the same rim-interference treatment as the ball pit): the ball drops in, unloads,
+    and strikes the exit edge as it rolls out.
+
+    Returns
+    -------
+    inside : bool
+        The contact point lies over the spall.
+    delta : float
+        Governing approach [m].
+    l0, l1, l2 : float
+        Lever arm from the ball centre to the point of the ball that touches [m].
+    n0, n1, n2 : float
+        Unit vector of the force's line, from the touching point towards the ball side of the
+        contact (the force on the ball is -Q·n).
+    """
+    u0x = spall[SPALL_NOMINAL_X]
+    u0r = spall[SPALL_NOMINAL_R]
+    # Ball azimuth (e_r = (0, -sin ψ, cos ψ)) and the contact's transverse angle χ from nominal.
+    psi = math.atan2(-ery, erz)
+    offset = (psi - spall_azimuth + math.pi) % (2.0 * math.pi) - math.pi
+    chi = math.atan2(u0x * ur - u0r * ux, u0x * ux + u0r * ur)
+    half_angle = spall[SPALL_HALF_ANGLE]
+    half_width = spall[SPALL_HALF_WIDTH_ANGLE]
+    delta_b = dist - (groove_radius - half)
+    if abs(offset) >= half_angle or abs(chi) >= half_width:
+        return False, delta_b, half * ux, half * ur * ery, half * ur * erz, ux, ur * ery, ur * erz
+    # Floor: the intact approach less the depth, along the same line.
+    best = delta_b - spall[SPALL_DEPTH]
+    l0 = half * ux
+    l1 = half * ur * ery
+    l2 = half * ur * erz
+    n0 = ux
+    n1 = ur * ery
+    n2 = ur * erz
+    cos_c = math.cos(chi)
+    sin_c = math.sin(chi)
+    # Nominal direction rotated by χ in the azimuthal plane: (x, r) -> cos χ·u0 + sin χ·(-r, x).
+    ex_dir = cos_c * u0x - sin_c * u0r
+    er_dir = cos_c * u0r + sin_c * u0x
+    for side in (-1.0, 1.0):
+        psi_e = spall_azimuth + side * half_angle
+        ey = -math.sin(psi_e)
+        ez = math.cos(psi_e)
+        # Edge point: curvature centre in the edge's azimuthal plane, then the groove surface.
+        px = race_pos[0] + groove_axial_m + groove_radius * ex_dir
+        pr = groove_radius_m + groove_radius * er_dir
+        py = race_pos[1] + pr * ey
+        pz = race_pos[2] + pr * ez
+        d0 = px - ball_pos[0]
+        d1 = py - ball_pos[1]
+        d2 = pz - ball_pos[2]
+        gap = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        overlap = half - gap
+        if overlap > best:
+            best = overlap
+            n0 = d0 / gap
+            n1 = d1 / gap
+            n2 = d2 / gap
+            l0 = half * n0
+            l1 = half * n1
+            l2 = half * n2
+    return True, best, l0, l1, l2, n0, n1, n2
+
+
 # ---------------------------------------------------------------------------------------------
 # Traction law
 # ---------------------------------------------------------------------------------------------
@@ -338,7 +430,7 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
                  groove_axial_m, groove_radius_m, groove_factor, ball_diameter_m,
                  pitch_diameter_m, race, stiffness, damping_ratio, compliance_per_pa,
                  strip_nodes, strip_weights, law, law_coefficients, diagnostics, force, moment,
-                 diag, ball_quat, pit):
+                 diag, ball_quat, pit, spall, spall_azimuth):
     """Normal and traction forces of one ball on one race groove.
 
     The race is a body whose axis stays along x (no tilt), centred at ``race_pos`` and turning
@@ -400,6 +492,11 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
         interference of Eq. 16, maximised over the rim (see :func:`pit_rim_interference`), the
         normal force acts at that rim point along the groove normal there, and the traction is
         integrated as usual with the reduced load.
+    spall : ndarray (SPALL_SIZE,)
+        Race spall; active when spall[SPALL_RACE] equals ``race`` (see
+        :func:`spall_interference`).
+    spall_azimuth : float
+        Current azimuth of the spall centre [rad] (it turns with an inner ring).
     diag : ndarray (CONTACT_DIAG_SIZE,)
         Output: [0] δ [m], [1] Q [N], [2] contact angle [rad], [3] a [m], [4] b [m],
         [5] p_max [Pa], [6:9] contact point [m], [9:12] traction force on the ball [N],
@@ -407,7 +504,8 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
         [m/s] (A1 at +a reproduces the orientation of the paper's Tables 3 and 5); [18] rolling
         centres, counted as the paper does from the signs of v_y at A1, Ok and A2; [19] θ_b of
         the pit for this race [rad] (only with a pit; π otherwise); [20] 1 while the pit is
-        under the contact (θ_b < θ_d), else 0. All else zero when there is no contact.
+        under the contact (θ_b < θ_d) or the contact lies over a spall, else 0; [21] the
+        approach the intact surfaces would have [m]. All else zero when there is no contact.
 
     Returns
     -------
@@ -433,6 +531,16 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
     half = 0.5 * ball_diameter_m
     delta = dist - (groove_factor - 0.5) * ball_diameter_m
     diag[19] = math.pi
+    diag[21] = delta
+    over_spall = False
+    if spall[SPALL_RACE] == race:
+        over_spall, spall_delta, sl0, sl1, sl2, sn0, sn1, sn2 = spall_interference(
+            ball_pos, race_pos, groove_axial_m, groove_radius_m,
+            groove_factor * ball_diameter_m, 0.5 * ball_diameter_m, vx / dist, vr / dist, ery,
+            erz, dist, spall, spall_azimuth)
+        if over_spall:
+            diag[20] = 1.0
+            delta = spall_delta
     if delta <= 0.0:
         return False
     # Unit vector from the ball centre towards the contact point (zk), in the azimuthal plane.
@@ -448,6 +556,13 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
     nx = zk0
     ny = zk1
     nz = zk2
+    if over_spall:
+        lever0 = sl0
+        lever1 = sl1
+        lever2 = sl2
+        nx = sn0
+        ny = sn1
+        nz = sn2
     if pit[PIT_ACTIVE] > 0.0:
         theta_b, rim_delta, n0, n1, n2, w0, w1, w2 = pit_rim_interference(
             zk0, zk1, zk2, dist, half, groove_factor * ball_diameter_m, ball_quat, pit)
@@ -650,17 +765,22 @@ P_GUIDE_FRICTION = 39
 P_GUIDE_RADIUS = 40  # cage radius at the guiding land [m]
 P_FILTER_OMEGA = 41  # anti-alias cut-off [rad/s]
 P_FILTER_ZETA = 42  # FILTER_ORDER/2 damping ratios of the Butterworth sections (42..47)
-P_PIT_BALL = 48  # index of the ball carrying a pit, -1 for none
-P_PIT = 49  # PIT_SIZE entries: the pit (see PIT_*)
-P_NO_PIT = 55  # PIT_SIZE zeros: what the other balls see
-P_SPALL = 61  # SPALL_SIZE entries: a race spall (see SPALL_*)
-P_POCKET_AZIMUTH = 69  # z pocket azimuths in the cage frame [rad], then their z cosines, z sines
+P_POCKET_SHAPE = 48  # POCKET_CYLINDRICAL (ring-guided cages) or POCKET_SPHERICAL (ball-riding)
+P_POCKET_RADIUS = 49  # radius of the pocket centres in the cage [m]
+P_PIT_BALL = 50  # index of the ball carrying a pit, -1 for none
+P_PIT = 51  # PIT_SIZE entries: the pit (see PIT_*)
+P_NO_PIT = 57  # PIT_SIZE zeros: what the other balls see
+P_SPALL = 63  # SPALL_SIZE entries: a race spall (see SPALL_*)
+P_POCKET_AZIMUTH = 71  # z pocket azimuths in the cage frame [rad], then their z cosines, z sines
 N_SCALAR_PARAMS = P_POCKET_AZIMUTH
 # After the 3·z pocket entries: the strip abscissae (n = p[P_STRIPS]), then their load shares.
 
 GUIDE_NONE = 0
 GUIDE_OUTER = 1
 GUIDE_INNER = 2
+
+POCKET_CYLINDRICAL = 0
+POCKET_SPHERICAL = 1
 
 # Work-array layout (scratch shared by rhs and observe).
 W_FORCE = 0  # 3: force from the last contact call
@@ -674,7 +794,24 @@ W_HOUSING_VEL = W_HOUSING_POS + 3  # 3
 W_CAGE_QUAT_UNIT = W_HOUSING_VEL + 3  # 4: normalised cage quaternion
 W_CAGE_OMEGA = W_CAGE_QUAT_UNIT + 4  # 3: cage angular velocity, inertial axes
 W_HOUSING_ACCEL = W_CAGE_OMEGA + 3  # 2: housing acceleration (y, z) of the last rhs call
-WORK_SIZE = W_HOUSING_ACCEL + 2
+# Defect-contact event log, written by bearing_post_step at every accepted step.
+W_EVENT_COUNT = W_HOUSING_ACCEL + 2  # events logged
+W_EVENT_OVERFLOW = W_EVENT_COUNT + 1  # events lost because the log was full
+W_EVENT_CAPACITY = W_EVENT_OVERFLOW + 1  # room in the log [events]
+W_EVENT_OPEN = W_EVENT_CAPACITY + 1  # 2 × (active flag, entry time, peak load, peak time)
+W_EVENTS = W_EVENT_OPEN + 8  # the log: EVENT_SIZE per event
+WORK_SIZE = W_EVENTS  # with no room for events
+EVENT_ENTRY = 0  # time the defect came under the contact [s]
+EVENT_EXIT = 1  # time it left [s]
+EVENT_RACE = 2  # RACE_INNER or RACE_OUTER
+EVENT_PEAK_LOAD = 3  # largest contact load while under the defect [N]
+EVENT_PEAK_TIME = 4  # [s]
+EVENT_SIZE = 5
+
+
+def work_size(event_capacity: int = 0) -> int:
+    """Length of the work array with room for ``event_capacity`` logged defect contacts."""
+    return W_EVENTS + EVENT_SIZE * event_capacity
 
 
 def param_size(balls: int, strips: int) -> int:
@@ -688,11 +825,15 @@ def param_size(balls: int, strips: int) -> int:
 @njit(cache=True, error_model="numpy")
 def pocket_contact(ball_pos, ball_vel, ball_omega, cage_pos, cage_vel, cage_omega, cage_r,
                    pocket_cos, pocket_sin, half_diameter, clearance, stiffness, damping, friction,
-                   reg_speed, force, moment_ball, moment_cage):
-    """Ball against its cylindrical cage pocket (axis along the pocket's radial direction).
+                   reg_speed, spherical, pocket_radius, force, moment_ball, moment_cage):
+    """Ball against its cage pocket: a cylinder along the pocket's radial direction, or a
+    sphere.
 
-    The ball touches the pocket wall when its centre is more than half the diametral clearance
-    from the pocket axis. Normal load K·δ^1.5·(1 + damping·dδ/dt) through the ball centre;
+    A cylindrical pocket (machined, ring-guided cages) holds the ball circumferentially and
+    axially but lets the cage slide radially; a spherical pocket (pressed-steel, ball-riding
+    cages) also centres the cage on the balls. The ball touches the wall when its centre is more
+    than half the diametral clearance from the pocket axis (cylinder) or centre (sphere).
+    Normal load K·δ^1.5·(1 + damping·dδ/dt) through the ball centre;
     regularised Coulomb friction μ·Q·v_t/sqrt(v_t² + v_reg²) at the contact point.
 
     Parameters
@@ -705,6 +846,10 @@ def pocket_contact(ball_pos, ball_vel, ball_omega, cage_pos, cage_vel, cage_omeg
         Cage rotation matrix, body -> inertial.
     pocket_cos, pocket_sin : float
         Cosine and sine of the pocket's azimuth in the cage frame [-].
+    spherical : bool
+        Spherical pocket (else cylindrical).
+    pocket_radius : float
+        Radius of the pocket centre from the cage centre [m] (spherical pockets only).
     half_diameter, clearance : float
         D/2 and the pocket's diametral clearance [m].
     stiffness, damping, friction, reg_speed : float
@@ -732,6 +877,8 @@ def pocket_contact(ball_pos, ball_vel, ball_omega, cage_pos, cage_vel, cage_omeg
     ay = -pocket_sin
     az = pocket_cos
     along = by * ay + bz * az
+    if spherical:
+        along = pocket_radius  # distance from the pocket centre, not from its axis
     px = bx
     py = by - along * ay
     pz = bz - along * az
@@ -932,6 +1079,8 @@ def bearing_rhs(t, y, p, work, dydt):
     cage_m2 = 0.0
     cage_moment = work[W_POCKET_MOMENT:W_POCKET_MOMENT + 3]
     pit_ball = int(p[P_PIT_BALL])
+    spall = p[P_SPALL:P_SPALL + SPALL_SIZE]
+    spall_azimuth = spall_current_azimuth(y, spall)
     for j in range(z):
         o = S_BALLS + BALL_STRIDE * j
         bp = y[o + B_POS:o + B_POS + 3]
@@ -948,7 +1097,8 @@ def bearing_rhs(t, y, p, work, dydt):
         if race_contact(bp, bv, bw, ring_pos, ring_vel, omega_i, p[P_INNER_GROOVE_AXIAL],
                         p[P_INNER_GROOVE_RADIUS], p[P_INNER_GROOVE_FACTOR], d, dm, RACE_INNER,
                         p[P_INNER_STIFFNESS], p[P_RACE_DAMPING], p[P_INNER_COMPLIANCE],
-                        nodes, weights, law, law_c, False, force, moment, diag_i, bq, pit):
+                        nodes, weights, law, law_c, False, force, moment, diag_i, bq, pit,
+                        spall, spall_azimuth):
             fb0 += force[0]
             fb1 += force[1]
             fb2 += force[2]
@@ -961,7 +1111,8 @@ def bearing_rhs(t, y, p, work, dydt):
         if race_contact(bp, bv, bw, housing_pos, housing_vel, 0.0, p[P_OUTER_GROOVE_AXIAL],
                         p[P_OUTER_GROOVE_RADIUS], p[P_OUTER_GROOVE_FACTOR], d, dm, RACE_OUTER,
                         p[P_OUTER_STIFFNESS], p[P_RACE_DAMPING], p[P_OUTER_COMPLIANCE],
-                        nodes, weights, law, law_c, False, force, moment, diag_o, bq, pit):
+                        nodes, weights, law, law_c, False, force, moment, diag_o, bq, pit,
+                        spall, spall_azimuth):
             fb0 += force[0]
             fb1 += force[1]
             fb2 += force[2]
@@ -974,7 +1125,8 @@ def bearing_rhs(t, y, p, work, dydt):
                           p[P_POCKET_AZIMUTH + z + j], p[P_POCKET_AZIMUTH + 2 * z + j], half,
                           p[P_POCKET_CLEARANCE],
                           p[P_POCKET_STIFFNESS], p[P_POCKET_DAMPING], p[P_POCKET_FRICTION],
-                          p[P_FRICTION_REG_SPEED], force, moment, cage_moment) > 0.0:
+                          p[P_FRICTION_REG_SPEED], p[P_POCKET_SHAPE] == POCKET_SPHERICAL,
+                          p[P_POCKET_RADIUS], force, moment, cage_moment) > 0.0:
             fb0 += force[0]
             fb1 += force[1]
             fb2 += force[2]
@@ -1091,7 +1243,99 @@ def bearing_rhs(t, y, p, work, dydt):
 
 
 @njit(cache=True, error_model="numpy")
-def renormalise_quaternions(t, y, p):
+def bearing_post_step(t, y, p, work):
+    """After every accepted step: renormalise the quaternions, then log defect contacts.
+
+    A defect contact on a race opens when the defect comes under a loaded contact (a pit with
+    θ_b < θ_d on a race the ball touches, or a ball's contact over a spall) and closes when it
+    leaves; the log keeps entry and exit times, the race, and the peak contact load in between.
+    Sampling at accepted steps resolves the peak to the step size, which the integrator shrinks
+    to microseconds during an impact.
+    """
+    renormalise_quaternions(t, y, p, work)
+    pit_ball = int(p[P_PIT_BALL])
+    spall = p[P_SPALL:P_SPALL + SPALL_SIZE]
+    spall_race = int(spall[SPALL_RACE])
+    if pit_ball < 0 and spall_race < 0:
+        return
+    z = int(p[P_BALLS])
+    d = p[P_BALL_DIAMETER]
+    dm = p[P_PITCH_DIAMETER]
+    force = work[W_FORCE:W_FORCE + 3]
+    moment = work[W_MOMENT:W_MOMENT + 3]
+    diag = work[W_DIAG_INNER:W_DIAG_INNER + CONTACT_DIAG_SIZE]
+    nodes = p[0:0]  # traction is not needed for the log
+    law_c = p[P_TRACTION_C0:P_TRACTION_C0 + 2]
+    spall_azimuth = spall_current_azimuth(y, spall)
+    ring_pos = y[S_RING_POS:S_RING_POS + 3]
+    ring_vel = y[S_RING_VEL:S_RING_VEL + 3]
+    housing_pos = work[W_HOUSING_POS:W_HOUSING_POS + 3]
+    housing_vel = work[W_HOUSING_VEL:W_HOUSING_VEL + 3]
+    housing_pos[0] = 0.0
+    housing_pos[1] = y[S_HOUSING_POS]
+    housing_pos[2] = y[S_HOUSING_POS + 1]
+    housing_vel[0] = 0.0
+    housing_vel[1] = y[S_HOUSING_VEL]
+    housing_vel[2] = y[S_HOUSING_VEL + 1]
+    for race in (RACE_INNER, RACE_OUTER):
+        active = False
+        load = 0.0
+        if pit_ball >= 0:
+            first = pit_ball
+            last = pit_ball + 1
+        elif spall_race == race:
+            first = 0
+            last = z
+        else:
+            first = 0
+            last = 0
+        for j in range(first, last):
+            o = S_BALLS + BALL_STRIDE * j
+            pit = p[P_PIT:P_PIT + PIT_SIZE] if j == pit_ball else p[P_NO_PIT:P_NO_PIT + PIT_SIZE]
+            if race == RACE_INNER:
+                race_contact(y[o:o + 3], y[o + 3:o + 6], y[o + 10:o + 13], ring_pos, ring_vel,
+                             p[P_SHAFT_SPEED], p[P_INNER_GROOVE_AXIAL], p[P_INNER_GROOVE_RADIUS],
+                             p[P_INNER_GROOVE_FACTOR], d, dm, RACE_INNER, p[P_INNER_STIFFNESS],
+                             p[P_RACE_DAMPING], p[P_INNER_COMPLIANCE], nodes, nodes,
+                             int(p[P_TRACTION_LAW]), law_c, False, force, moment, diag,
+                             y[o + 6:o + 10], pit, spall, spall_azimuth)
+            else:
+                race_contact(y[o:o + 3], y[o + 3:o + 6], y[o + 10:o + 13], housing_pos,
+                             housing_vel, 0.0, p[P_OUTER_GROOVE_AXIAL], p[P_OUTER_GROOVE_RADIUS],
+                             p[P_OUTER_GROOVE_FACTOR], d, dm, RACE_OUTER, p[P_OUTER_STIFFNESS],
+                             p[P_RACE_DAMPING], p[P_OUTER_COMPLIANCE], nodes, nodes,
+                             int(p[P_TRACTION_LAW]), law_c, False, force, moment, diag,
+                             y[o + 6:o + 10], pit, spall, spall_azimuth)
+            if diag[20] > 0.0 and diag[21] > 0.0:
+                active = True
+                load = max(load, diag[1])
+        slot = W_EVENT_OPEN + 4 * race
+        if active:
+            if work[slot] == 0.0:
+                work[slot] = 1.0
+                work[slot + 1] = t
+                work[slot + 2] = load
+                work[slot + 3] = t
+            elif load > work[slot + 2]:
+                work[slot + 2] = load
+                work[slot + 3] = t
+        elif work[slot] > 0.0:
+            work[slot] = 0.0
+            count = int(work[W_EVENT_COUNT])
+            if count < int(work[W_EVENT_CAPACITY]):
+                e = W_EVENTS + EVENT_SIZE * count
+                work[e + EVENT_ENTRY] = work[slot + 1]
+                work[e + EVENT_EXIT] = t
+                work[e + EVENT_RACE] = race
+                work[e + EVENT_PEAK_LOAD] = work[slot + 2]
+                work[e + EVENT_PEAK_TIME] = work[slot + 3]
+                work[W_EVENT_COUNT] = count + 1
+            else:
+                work[W_EVENT_OVERFLOW] += 1.0
+
+
+@njit(cache=True, error_model="numpy")
+def renormalise_quaternions(t, y, p, work):
     """Post-step projection: scale every quaternion (cage and balls) back to unit length."""
     z = int(p[P_BALLS])
     _normalise4(y, S_CAGE_QUAT)
@@ -1184,6 +1428,8 @@ def bearing_observe(t, y, p, work, out):
     diag_i = work[W_DIAG_INNER:W_DIAG_INNER + CONTACT_DIAG_SIZE]
     diag_o = work[W_DIAG_OUTER:W_DIAG_OUTER + CONTACT_DIAG_SIZE]
     pit_ball = int(p[P_PIT_BALL])
+    spall = p[P_SPALL:P_SPALL + SPALL_SIZE]
+    spall_azimuth = spall_current_azimuth(y, spall)
     for j in range(z):
         o = S_BALLS + BALL_STRIDE * j
         ob = O_BALLS + OB_STRIDE * j
@@ -1195,11 +1441,13 @@ def bearing_observe(t, y, p, work, out):
         race_contact(bp, bv, bw, ring_pos, ring_vel, omega_i, p[P_INNER_GROOVE_AXIAL],
                      p[P_INNER_GROOVE_RADIUS], p[P_INNER_GROOVE_FACTOR], d, dm, RACE_INNER,
                      p[P_INNER_STIFFNESS], p[P_RACE_DAMPING], p[P_INNER_COMPLIANCE], nodes,
-                     weights, law, law_c, True, force, moment, diag_i, bq, pit)
+                     weights, law, law_c, True, force, moment, diag_i, bq, pit, spall,
+                     spall_azimuth)
         race_contact(bp, bv, bw, housing_pos, housing_vel, 0.0, p[P_OUTER_GROOVE_AXIAL],
                      p[P_OUTER_GROOVE_RADIUS], p[P_OUTER_GROOVE_FACTOR], d, dm, RACE_OUTER,
                      p[P_OUTER_STIFFNESS], p[P_RACE_DAMPING], p[P_OUTER_COMPLIANCE], nodes,
-                     weights, law, law_c, True, force, moment, diag_o, bq, pit)
+                     weights, law, law_c, True, force, moment, diag_o, bq, pit, spall,
+                     spall_azimuth)
         out[ob + OB_LOAD_INNER] = diag_i[1]
         out[ob + OB_LOAD_OUTER] = diag_o[1]
         out[ob + OB_ALPHA_INNER] = diag_i[2]

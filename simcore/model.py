@@ -121,6 +121,102 @@ class ModelOptions:
 
 
 @dataclass(frozen=True)
+class BallDefect:
+    """A circular pit on one ball (seed paper Sect. 2.2).
+
+    The defect orientation is the pit direction in the ball-fixed frame together with the
+    ball's initial attitude: at t = 0 the pit points along ``attitude`` applied to
+    ``direction``.
+
+    Attributes
+    ----------
+    ball : int
+        Index of the ball carrying the pit, from 0 (the paper's ball 1 is index 0).
+    diameter_m : float
+        Pit diameter w_d [m] (paper: 3 mm); θ_d = arcsin(w_d/D).
+    direction : tuple of 3 floats
+        Unit vector from the ball centre to the pit centre, ball-fixed frame [-].
+    attitude : tuple of 4 floats
+        Initial attitude quaternion (w, x, y, z) of that ball, body -> inertial [-].
+    rim_points : int
+        0 takes the exact maximum of the rim interference (Eq. 16); N > 0 samples N rim points
+        as the paper does (converges as 1/N²: 1 nm at 256 for the paper's pit).
+    """
+
+    ball: int
+    diameter_m: float
+    direction: tuple[float, float, float]
+    attitude: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+    rim_points: int = 0
+
+
+@dataclass(frozen=True)
+class RaceSpall:
+    """A spall on the inner or outer raceway: a rectangular absence of material.
+
+    Attributes
+    ----------
+    race : {"inner", "outer"}
+    azimuth_deg : float
+        Centre of the spall [deg], in the bearing's azimuth convention (ball j at 360°·j/z,
+        the radial load towards 180°). An outer-race spall is fixed there; an inner-race spall
+        is there at t = 0 and turns with the ring. CWRU's clock positions: see
+        :func:`clock_to_azimuth_deg`.
+    length_m : float
+        Circumferential length along the contact track [m].
+    width_m : float
+        Width across the groove [m].
+    depth_m : float
+        Depth [m].
+    """
+
+    race: str
+    azimuth_deg: float
+    length_m: float
+    width_m: float
+    depth_m: float
+
+    def __post_init__(self):
+        if self.race not in ("inner", "outer"):
+            raise InputError(f"spall race: must be inner or outer (got {self.race!r})")
+        for key in ("length_m", "width_m", "depth_m"):
+            value = getattr(self, key)
+            if not (math.isfinite(value) and value > 0):
+                raise InputError(f"spall {key}: must be > 0 (got {value!r})")
+
+
+def clock_to_azimuth_deg(hour: float) -> float:
+    """CWRU clock position of an outer-race fault to this model's azimuth [deg].
+
+    12 o'clock is the top (azimuth 0/360°), 6 o'clock the bottom, where the radial load points
+    (azimuth 180°, the centre of the load zone: CWRU's @6), 3 o'clock azimuth 90°.
+    """
+    return (30.0 * hour) % 360.0
+
+
+def pit_direction_at_contact(quasistatic: QuasiStaticResult, bearing: Bearing, ball: int,
+                             race: str) -> tuple[float, float, float]:
+    """Direction from ball ``ball``'s centre to its contact with ``race`` at t = 0.
+
+    With the default (identity) initial attitude, a pit with this ball-frame direction starts
+    centred on that contact (the paper's Fig. 6(a) placement for condition 1).
+    """
+    g = bearing.geometry
+    (gi_x, gi_r), (go_x, go_r) = g.groove_centre_loci()
+    psi = quasistatic.azimuth_rad[ball]
+    u = quasistatic.ring_displacement_m
+    ur = -u[1] * math.sin(psi) + u[2] * math.cos(psi)
+    bx, br = quasistatic.ball_axial_m[ball], quasistatic.ball_radial_m[ball]
+    if race == "inner":
+        cx, cr = gi_x + u[0], gi_r + ur
+    else:
+        cx, cr = go_x, go_r
+    vx, vr = bx - cx, br - cr
+    n = math.hypot(vx, vr)
+    return (vx / n, -vr / n * math.sin(psi), vr / n * math.cos(psi))
+
+
+@dataclass(frozen=True)
 class CageGeometry:
     """Estimated cage ring dimensions [m], mass [kg] and inertia [kg·m²]."""
 
@@ -163,15 +259,22 @@ def inner_ring_mass(bearing: Bearing) -> float:
         1.3 * d)
 
 
-def pocket_stiffness(bearing: Bearing) -> float:
-    """K of a ball in its cylindrical pocket, Q = K·δ^1.5 [N/m^1.5] (exact Hertz).
+def pocket_is_spherical(bearing: Bearing) -> bool:
+    """Ball-riding (pressed-steel) cages have spherical pockets that centre them on the balls;
+    ring-guided cages have cylindrical (radially drilled) pockets."""
+    return bearing.cage.guided_on == "ball"
 
-    The pocket is a concave cylinder of radius (D + c_p)/2: curvatures 2/D, 2/D for the ball,
-    -2/(D + c_p) and 0 for the pocket.
+
+def pocket_stiffness(bearing: Bearing) -> float:
+    """K of a ball in its pocket, Q = K·δ^1.5 [N/m^1.5] (exact Hertz).
+
+    A cylindrical pocket is a concave cylinder of radius (D + c_p)/2: curvatures 2/D, 2/D for
+    the ball, -2/(D + c_p) and 0 for the pocket; a spherical pocket has -2/(D + c_p) in both
+    directions.
     """
     d = bearing.geometry.ball_diameter_m
     inv_conformal = 2.0 / d - 2.0 / (d + bearing.cage.pocket_clearance_m)
-    inv_straight = 2.0 / d
+    inv_straight = inv_conformal if pocket_is_spherical(bearing) else 2.0 / d
     total = inv_conformal + inv_straight
     curv = Curvature(total, (inv_straight - inv_conformal) / total, 1.0 / inv_straight,
                      1.0 / inv_conformal)
@@ -205,7 +308,9 @@ def _mean_loaded_angle(load: np.ndarray, angle: np.ndarray, fallback: float) -> 
 
 
 def build_parameters(bearing: Bearing, operating: OperatingPoint, options: ModelOptions,
-                     fs_hz: float, quasistatic: QuasiStaticResult | None = None) -> np.ndarray:
+                     fs_hz: float, quasistatic: QuasiStaticResult | None = None,
+                     ball_defect: BallDefect | None = None,
+                     race_spall: RaceSpall | None = None) -> np.ndarray:
     """Pack the parameter vector of the dynamic model.
 
     The Hertz constants K use, per race, the load-weighted mean contact angle of the
@@ -221,6 +326,8 @@ def build_parameters(bearing: Bearing, operating: OperatingPoint, options: Model
         Output sample rate [Hz]; sets the anti-alias filter cut-off (0.4·fs).
     quasistatic : QuasiStaticResult, optional
         Reuse a solution of this operating point.
+    ball_defect : BallDefect, optional
+    race_spall : RaceSpall, optional
 
     Returns
     -------
@@ -271,6 +378,9 @@ def build_parameters(bearing: Bearing, operating: OperatingPoint, options: Model
     p[K.P_CAGE_INERTIA_AXIAL] = cage.inertia_axial_kg_m2
     p[K.P_CAGE_INERTIA_DIAMETRAL] = cage.inertia_diametral_kg_m2
     p[K.P_POCKET_CLEARANCE] = bearing.cage.pocket_clearance_m
+    p[K.P_POCKET_SHAPE] = K.POCKET_SPHERICAL if pocket_is_spherical(bearing) else (
+        K.POCKET_CYLINDRICAL)
+    p[K.P_POCKET_RADIUS] = 0.5 * g.pitch_diameter_m
     p[K.P_POCKET_STIFFNESS] = pocket_stiffness(bearing)
     p[K.P_POCKET_DAMPING] = options.pocket_damping_s_m
     p[K.P_POCKET_FRICTION] = options.pocket_friction
@@ -290,7 +400,9 @@ def build_parameters(bearing: Bearing, operating: OperatingPoint, options: Model
         # Butterworth poles: damping ratios sin((2k+1)π/(2N)).
         p[K.P_FILTER_ZETA + k] = math.sin((2 * k + 1) * math.pi / (2 * K.FILTER_ORDER))
     p[K.P_PIT_BALL] = -1.0
-    p[K.P_SPALL + K.SPALL_RACE] = -1.0
+    p[K.P_SPALL:K.P_SPALL + K.SPALL_SIZE] = _spall_params(bearing, race_spall)
+    if ball_defect is not None:
+        _pit_params(bearing, ball_defect, p)
     z = g.balls
     p[K.P_POCKET_AZIMUTH:K.P_POCKET_AZIMUTH + z] = quasistatic.azimuth_rad
     p[K.P_POCKET_AZIMUTH + z:K.P_POCKET_AZIMUTH + 2 * z] = np.cos(quasistatic.azimuth_rad)
@@ -302,8 +414,54 @@ def build_parameters(bearing: Bearing, operating: OperatingPoint, options: Model
     return p
 
 
+def _pit_params(bearing: Bearing, defect: BallDefect, p: np.ndarray) -> None:
+    g = bearing.geometry
+    if not (isinstance(defect.ball, int) and 0 <= defect.ball < g.balls):
+        raise InputError(f"ball defect ball: must be an index in [0, {g.balls - 1}] "
+                         f"(got {defect.ball!r})")
+    if not (0.0 < defect.diameter_m < g.ball_diameter_m):
+        raise InputError(f"ball defect diameter_m: must be in (0, D = {g.ball_diameter_m}) "
+                         f"(got {defect.diameter_m!r})")
+    direction = np.asarray(defect.direction, dtype=float)
+    norm = float(np.linalg.norm(direction))
+    if direction.shape != (3,) or not np.isfinite(norm) or norm == 0.0:
+        raise InputError(f"ball defect direction: must be a non-zero 3-vector "
+                         f"(got {defect.direction!r})")
+    p[K.P_PIT_BALL] = defect.ball
+    pit = np.zeros(K.PIT_SIZE)
+    pit[K.PIT_ACTIVE] = 1.0
+    pit[K.PIT_DIRECTION:K.PIT_DIRECTION + 3] = direction / norm
+    pit[K.PIT_HALF_ANGLE] = math.asin(defect.diameter_m / g.ball_diameter_m)
+    pit[K.PIT_RIM_POINTS] = defect.rim_points
+    p[K.P_PIT:K.P_PIT + K.PIT_SIZE] = pit
+
+
+def _spall_params(bearing: Bearing, spall: RaceSpall | None) -> np.ndarray:
+    out = np.zeros(K.SPALL_SIZE)
+    out[K.SPALL_RACE] = -1.0
+    if spall is None:
+        return out
+    g = bearing.geometry
+    a0 = g.contact_angle_rad
+    half_d = 0.5 * g.ball_diameter_m
+    inner = spall.race == "inner"
+    track_radius = 0.5 * g.pitch_diameter_m + (-1.0 if inner else 1.0) * half_d * math.cos(a0)
+    f = g.inner_groove_factor if inner else g.outer_groove_factor
+    out[K.SPALL_RACE] = K.RACE_INNER if inner else K.RACE_OUTER
+    out[K.SPALL_AZIMUTH] = math.radians(spall.azimuth_deg)
+    out[K.SPALL_HALF_ANGLE] = 0.5 * spall.length_m / track_radius
+    out[K.SPALL_HALF_WIDTH_ANGLE] = 0.5 * spall.width_m / (f * g.ball_diameter_m)
+    out[K.SPALL_DEPTH] = spall.depth_m
+    # Nominal contact direction, ball centre -> contact, in the azimuthal plane.
+    sign = -1.0 if inner else 1.0
+    out[K.SPALL_NOMINAL_X] = sign * math.sin(a0)
+    out[K.SPALL_NOMINAL_R] = sign * math.cos(a0)
+    return out
+
+
 def initial_state(bearing: Bearing, operating: OperatingPoint, params: np.ndarray,
-                  quasistatic: QuasiStaticResult) -> np.ndarray:
+                  quasistatic: QuasiStaticResult,
+                  ball_defect: BallDefect | None = None) -> np.ndarray:
     """State at t = 0 from the quasi-static solution and the race-control kinematics.
 
     Balls sit at their quasi-static positions, orbit with the cage (the load-weighted mean of
@@ -334,7 +492,14 @@ def initial_state(bearing: Bearing, operating: OperatingPoint, params: np.ndarra
             quasistatic.ball_radial_m[j] * e_r)
         y[o + K.B_POS:o + K.B_POS + 3] = pos + np.array([0.0, 0.0, shift_z])
         y[o + K.B_VEL:o + K.B_VEL + 3] = omega_cage * quasistatic.ball_radial_m[j] * e_t
-        y[o + K.B_QUAT] = 1.0
+        if ball_defect is not None and ball_defect.ball == j:
+            q = np.asarray(ball_defect.attitude, dtype=float)
+            if q.shape != (4,) or not np.isfinite(q).all() or np.linalg.norm(q) == 0:
+                raise InputError(f"ball defect attitude: must be a non-zero quaternion "
+                                 f"(got {ball_defect.attitude!r})")
+            y[o + K.B_QUAT:o + K.B_QUAT + 4] = q / np.linalg.norm(q)
+        else:
+            y[o + K.B_QUAT] = 1.0
         beta = kin.attitude_angle_rad[j]
         spin = kin.spin_speed_rad_s[j]
         # In the orbiting frame the ball spins backwards about an axis tilted by β outwards.

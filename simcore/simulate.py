@@ -7,8 +7,9 @@ time. The housing vibration channels pass through an analog 12th-order Butterwor
 filter (cut-off 0.4·fs) integrated with the model, like a data-acquisition front end; the
 per-ball quantities are point samples of the state.
 
-:func:`write_outputs` writes ``signals.parquet`` (with pyarrow; simcore never imports pandas)
-and ``summary.json``, each to a temporary name first and renamed into place.
+:func:`write_outputs` writes ``signals.parquet`` (with pyarrow; simcore never imports pandas),
+``events.parquet`` (the defect contacts: the strike ground truth) and ``summary.json``, each to
+a temporary name first and renamed into place.
 """
 
 from __future__ import annotations
@@ -27,9 +28,12 @@ from simcore import kernels as K
 from simcore.bearing import Bearing
 from simcore.errors import InputError
 from simcore.integrator import STATUS_NAMES, integrate
+from simcore.kinematics import characteristic_frequencies
 from simcore.model import (
+    BallDefect,
     ModelOptions,
     OperatingPoint,
+    RaceSpall,
     build_parameters,
     initial_state,
     state_tolerances,
@@ -87,6 +91,11 @@ class SimulationResult:
         Simulated time [s], settling included.
     quasistatic : QuasiStaticResult
         The starting equilibrium.
+    events : ndarray, shape (n_events, simcore.kernels.EVENT_SIZE)
+        Defect contacts over the whole run, settling included (columns EVENT_*: entry, exit,
+        race, peak load, peak time); a contact still open at the end is closed there.
+    events_lost : int
+        Defect contacts that did not fit in the log (0 unless the log was too small).
     params : ndarray
         The parameter vector used.
     """
@@ -103,6 +112,9 @@ class SimulationResult:
     simulated_s: float
     compile_s: float
     quasistatic: QuasiStaticResult
+    events: np.ndarray
+    events_lost: int
+    settle_s: float
     params: np.ndarray = field(repr=False)
 
     def ball(self, index: int, name: str) -> np.ndarray:
@@ -130,7 +142,8 @@ def _check_positive(key: str, value: float, *, allow_zero: bool = False) -> floa
 def simulate(bearing: Bearing, operating: OperatingPoint, *, duration_s: float,
              settle_s: float, fs_hz: float, options: ModelOptions | None = None,
              rtol: float = DEFAULT_RTOL, atol_scale: float | None = None,
-             max_steps: int = 50_000_000) -> SimulationResult:
+             max_steps: int = 50_000_000, ball_defect: BallDefect | None = None,
+             race_spall: RaceSpall | None = None) -> SimulationResult:
     """Integrate the dynamic model and sample it after settling.
 
     Parameters
@@ -151,6 +164,10 @@ def simulate(bearing: Bearing, operating: OperatingPoint, *, duration_s: float,
         atol tighten together.
     max_steps : int
         Step cap.
+    ball_defect : BallDefect, optional
+        A pit on one ball.
+    race_spall : RaceSpall, optional
+        A spall on a raceway.
 
     Returns
     -------
@@ -166,10 +183,15 @@ def simulate(bearing: Bearing, operating: OperatingPoint, *, duration_s: float,
     options = ModelOptions() if options is None else options
     qs = solve_quasistatic(bearing, operating.speed_rpm, operating.axial_load_n,
                            operating.radial_load_n, race_control=options.race_control)
-    params = build_parameters(bearing, operating, options, fs_hz, qs)
-    y0 = initial_state(bearing, operating, params, qs)
+    params = build_parameters(bearing, operating, options, fs_hz, qs, ball_defect, race_spall)
+    y0 = initial_state(bearing, operating, params, qs, ball_defect)
     atol = state_tolerances(bearing, rtol / 1e-6 if atol_scale is None else atol_scale)
-    work = np.zeros(K.WORK_SIZE)
+    # Room for every defect contact: at most one per ball passage or pit passage per race.
+    freqs = characteristic_frequencies(bearing, max(operating.speed_rpm, 1.0))
+    rate = 2.0 * (freqs["bpfi_hz"] + freqs["bpfo_hz"] + 2.0 * freqs["bsf_hz"])
+    capacity = int((settle_s + duration_s) * rate) + 64
+    work = np.zeros(K.work_size(capacity))
+    work[K.W_EVENT_CAPACITY] = capacity
     n_obs = K.observe_size(bearing.geometry.balls)
     t_end = settle_s + duration_s
     # Compile (or load) the kernels on a few microseconds of simulated time first, so that
@@ -177,20 +199,35 @@ def simulate(bearing: Bearing, operating: OperatingPoint, *, duration_s: float,
     start = time.perf_counter()
     integrate(K.bearing_rhs, y0, (0.0, 2e-6), rtol=rtol, atol=atol, fs_out_hz=fs_hz,
               params=params, work=work, observe=K.bearing_observe, n_observe=n_obs,
-              post_step=K.renormalise_quaternions)
+              post_step=K.bearing_post_step)
     compile_s = time.perf_counter() - start
+    work[:] = 0.0
+    work[K.W_EVENT_CAPACITY] = capacity
     start = time.perf_counter()
     res = integrate(K.bearing_rhs, y0, (0.0, t_end), rtol=rtol, atol=atol, fs_out_hz=fs_hz,
                     params=params, work=work, observe=K.bearing_observe, n_observe=n_obs,
-                    t_out0=settle_s, post_step=K.renormalise_quaternions, max_steps=max_steps)
+                    t_out0=settle_s, post_step=K.bearing_post_step, max_steps=max_steps)
     wall = time.perf_counter() - start
     # The grid includes t_end; a record of duration T holds round(T·fs) samples.
     n_samples = int(round(duration_s * fs_hz))
+    n_events = int(work[K.W_EVENT_COUNT])
+    events = work[K.W_EVENTS:K.W_EVENTS + K.EVENT_SIZE * n_events].reshape(n_events,
+                                                                          K.EVENT_SIZE).copy()
+    still_open = []
+    for race in (K.RACE_INNER, K.RACE_OUTER):
+        slot = K.W_EVENT_OPEN + 4 * race
+        if work[slot] > 0.0:
+            still_open.append([work[slot + 1], float(res.t), race, work[slot + 2],
+                               work[slot + 3]])
+    if still_open:
+        events = np.vstack([events, np.array(still_open)])
+        events = events[np.argsort(events[:, K.EVENT_ENTRY], kind="stable")]
     return SimulationResult(
         status=STATUS_NAMES[res.status], message=res.message, time_s=res.out_t[:n_samples],
         observed=res.out[:n_samples], balls=bearing.geometry.balls, steps=res.n_steps,
         rejected=res.n_rejected, rhs_evals=res.n_rhs, wall_s=wall, simulated_s=float(res.t),
-        compile_s=compile_s, quasistatic=qs, params=params)
+        compile_s=compile_s, quasistatic=qs, events=events,
+        events_lost=int(work[K.W_EVENT_OVERFLOW]), settle_s=settle_s, params=params)
 
 
 def _unwrapped_rate_hz(time_s: np.ndarray, angle_rad: np.ndarray) -> float:
@@ -245,6 +282,9 @@ def summarise(result: SimulationResult, bearing: Bearing, operating: OperatingPo
         "beta_deg": _mean_deg(result.ball(0, "beta_rad"), np.ones_like(in_inner)),
         "load_inner_n": _stats(load_i),
         "load_outer_n": _stats(load_o),
+        "strikes_inner": strike_count(result, "inner"),
+        "strikes_outer": strike_count(result, "outer"),
+        "strikes_lost": result.events_lost,
         "quasistatic": {
             "cage_hz": float(np.mean(qs.kinematics.orbital_speed_rad_s) / (2 * math.pi)),
             "ball_spin_hz": float(qs.kinematics.spin_speed_rad_s[-1] / (2 * math.pi)),
@@ -258,6 +298,31 @@ def summarise(result: SimulationResult, bearing: Bearing, operating: OperatingPo
         "rtf": result.rtf,
     }
     return summary
+
+
+def recorded_events(result: SimulationResult) -> np.ndarray:
+    """Defect contacts that start inside the recorded window (after settling)."""
+    ev = result.events
+    return ev[ev[:, K.EVENT_ENTRY] >= result.settle_s] if ev.size else ev
+
+
+def strike_count(result: SimulationResult, race: str) -> int:
+    """Defect contacts on ``race`` ("inner" or "outer") in the recorded window."""
+    code = K.RACE_INNER if race == "inner" else K.RACE_OUTER
+    ev = recorded_events(result)
+    return int(np.sum(ev[:, K.EVENT_RACE] == code)) if ev.size else 0
+
+
+def event_columns(result: SimulationResult) -> dict[str, np.ndarray]:
+    """The recorded defect contacts as named columns (the strike ground truth)."""
+    ev = recorded_events(result)
+    if not ev.size:
+        ev = np.zeros((0, K.EVENT_SIZE))
+    return {
+        "entry_s": ev[:, K.EVENT_ENTRY], "exit_s": ev[:, K.EVENT_EXIT],
+        "race": np.where(ev[:, K.EVENT_RACE] == K.RACE_INNER, "inner", "outer"),
+        "peak_load_n": ev[:, K.EVENT_PEAK_LOAD], "peak_time_s": ev[:, K.EVENT_PEAK_TIME],
+    }
 
 
 def signal_columns(result: SimulationResult) -> dict[str, np.ndarray]:
@@ -305,6 +370,11 @@ def write_outputs(result: SimulationResult, summary: dict, out_dir: str | os.Pat
     sink = pa.BufferOutputStream()
     pq.write_table(table, sink, compression="zstd")
     _atomic_write_bytes(out / "signals.parquet", sink.getvalue().to_pybytes())
+    events = event_columns(result)
+    event_table = pa.table({k: pa.array(v) for k, v in events.items()})
+    sink = pa.BufferOutputStream()
+    pq.write_table(event_table, sink, compression="zstd")
+    _atomic_write_bytes(out / "events.parquet", sink.getvalue().to_pybytes())
     text = json.dumps(summary, indent=2, allow_nan=True) + "\n"
     _atomic_write_bytes(out / "summary.json", text.encode())
 

@@ -71,12 +71,14 @@ def pocket_axis(cage_r, azimuth):
     return cage_r @ np.array([0.0, -math.sin(azimuth), math.cos(azimuth)])
 
 
-def pocket_approach(ball_pos, cage_pos, cage_r, azimuth, clearance):
-    """(δ, n): ball-centre distance from the pocket axis less half the clearance, and the unit
-    vector from the axis to the ball centre (perpendicular to the axis; None without contact)."""
+def pocket_approach(ball_pos, cage_pos, cage_r, azimuth, clearance, spherical=False,
+                    pocket_radius=0.0):
+    """(δ, n): ball-centre distance from the pocket axis (cylindrical pocket) or from the pocket
+    centre on the pitch circle (spherical pocket) less half the clearance, and the unit vector
+    from there to the ball centre (None without contact)."""
     axis = pocket_axis(cage_r, azimuth)
     r = ball_pos - cage_pos
-    perp = r - r.dot(axis) * axis
+    perp = r - pocket_radius * axis if spherical else r - r.dot(axis) * axis
     dist = np.linalg.norm(perp)
     if dist <= 0.5 * clearance:
         return dist - 0.5 * clearance, None  # no contact (and no direction at dist = 0)
@@ -84,10 +86,12 @@ def pocket_approach(ball_pos, cage_pos, cage_r, azimuth, clearance):
 
 
 def pocket_contact(ball_pos, ball_vel, ball_omega, cage_pos, cage_vel, cage_omega, cage_r,
-                   azimuth, d, clearance, stiffness, damping, friction, reg_speed):
+                   azimuth, d, clearance, stiffness, damping, friction, reg_speed,
+                   spherical=False, pocket_radius=0.0):
     """Ball in its cylindrical pocket: Hunt-Crossley normal load through the ball centre and
     regularised Coulomb friction at the contact point. None without contact."""
-    delta, n = pocket_approach(ball_pos, cage_pos, cage_r, azimuth, clearance)
+    delta, n = pocket_approach(ball_pos, cage_pos, cage_r, azimuth, clearance, spherical,
+                               pocket_radius)
     if delta <= 0.0:
         return None
     r = ball_pos - cage_pos
@@ -260,7 +264,8 @@ def bearing_rhs(t, y, p, counts=None):
                                 s["cage_vel"], cage_w, cage_r, p[K.P_POCKET_AZIMUTH + j], d,
                                 p[K.P_POCKET_CLEARANCE], p[K.P_POCKET_STIFFNESS],
                                 p[K.P_POCKET_DAMPING], p[K.P_POCKET_FRICTION],
-                                p[K.P_FRICTION_REG_SPEED])
+                                p[K.P_FRICTION_REG_SPEED],
+                                p[K.P_POCKET_SHAPE] == K.POCKET_SPHERICAL, p[K.P_POCKET_RADIUS])
         if pocket is not None:
             tally["pocket"] += 1
             force += pocket["force"]
@@ -365,7 +370,9 @@ def energy_terms(y, p):
             if delta > 0.0:
                 e["pot_race"] += 0.4 * k * delta**2.5
         delta, _ = pocket_approach(ball["pos"], s["cage_pos"], cage_r,
-                                   p[K.P_POCKET_AZIMUTH + j], p[K.P_POCKET_CLEARANCE])
+                                   p[K.P_POCKET_AZIMUTH + j], p[K.P_POCKET_CLEARANCE],
+                                   p[K.P_POCKET_SHAPE] == K.POCKET_SPHERICAL,
+                                   p[K.P_POCKET_RADIUS])
         if delta > 0.0:
             e["pot_pocket"] += 0.4 * p[K.P_POCKET_STIFFNESS] * delta**2.5
     guide = int(p[K.P_GUIDE])

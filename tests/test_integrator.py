@@ -80,7 +80,7 @@ def _quat_rhs(t, q, params, work, dydt):
 
 
 @njit
-def _quat_post_step(t, q, params):
+def _quat_post_step(t, q, params, work):
     """Counts calls in params[3]; renormalises q if params[4] != 0; records the largest
     pre-projection norm defect |1 - |q|| in params[5]."""
     params[3] += 1.0

@@ -19,6 +19,7 @@ TWIN_RTOL = 1e-10
 LAW = np.array([0.08, 1.0])  # paper Eq. 18
 QUAT = np.array([1.0, 0.0, 0.0, 0.0])
 NO_PIT = np.zeros(K.PIT_SIZE)
+NO_SPALL = np.full(K.SPALL_SIZE, -1.0)
 
 
 def _setup(race: str, alpha0_deg: float = 20.0):
@@ -67,7 +68,8 @@ def test_contact_kernel_matches_numpy_twin(race):
         damping = 0.5
         hit = K.race_contact(*state[:3], state[3], state[4], spin, gx, gr, f, d, dm, code, k,
                              damping, eta, nodes, weights, K.TRACTION_NIU2017, LAW, True, force,
-                             moment, diag, QUAT, NO_PIT)
+                             moment, diag, QUAT, NO_PIT,
+                             NO_SPALL, 0.0)
         ref = naive.race_contact(*state[:3], state[3], state[4], spin, gx, gr, f, d, dm, race,
                                  k, damping, eta, 15, 0.08, 1.0)
         assert hit == (ref is not None)
@@ -118,7 +120,8 @@ def test_pure_rolling_has_no_slip_at_the_contact_centre():
         nodes, weights = strip_quadrature(11)
         assert K.race_contact(ball, vel, omega, zero, zero, spin, 0.0, gr, f, d, dm, code,
                               1e9, 0.0, 4e-12, nodes, weights, K.TRACTION_NIU2017, LAW, True,
-                              force, moment, diag, QUAT, NO_PIT)
+                              force, moment, diag, QUAT, NO_PIT,
+                             NO_SPALL, 0.0)
         assert abs(diag[16]) < 1e-9 * omega_i * d  # v_y at Ok
         assert abs(diag[13]) < 1e-12  # no gyroscopic slip without a tilted spin axis
         # Spin-free (α = 0): the slip across the ellipse is symmetric, v_y(A1) = v_y(A2).

@@ -1,0 +1,141 @@
+"""Defects in the dynamic model: a ball pit and race spalls, with strike ground truth."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import NIU_CONDITIONS, NIU_SPEED_RPM
+from simcore import kernels as K
+from simcore.bearing import load_bearing
+from simcore.envelope import envelope_spectrum, line_to_median_ratio, peak_near
+from simcore.kinematics import characteristic_frequencies
+from simcore.model import (
+    BallDefect,
+    OperatingPoint,
+    RaceSpall,
+    clock_to_azimuth_deg,
+    pit_direction_at_contact,
+)
+from simcore.quasistatic import solve_quasistatic
+from simcore.simulate import recorded_events, simulate, summarise
+
+CWRU_OP = OperatingPoint(1797.0, 0.0, 500.0)
+INCH = 0.0254
+#: Envelope band for the housing acceleration: the 2-DOF housing rings the impacts up to a few
+#: kHz; 500-4500 Hz keeps clear of the shaft harmonics and of the anti-alias roll-off.
+BAND_HZ = (500.0, 4500.0)
+#: Issue acceptance: BPFO within 2% (the cage slips about 1% here).
+BPFO_RTOL = 0.02
+
+
+def _spall(race: str, azimuth_deg: float, size_in: float = 0.021) -> RaceSpall:
+    """A CWRU EDM fault: a pit of the given diameter, 0.011 in deep."""
+    return RaceSpall(race=race, azimuth_deg=azimuth_deg, length_m=size_in * INCH,
+                     width_m=size_in * INCH, depth_m=0.011 * INCH)
+
+
+@pytest.fixture(scope="module")
+def cwru_runs():
+    bearing = load_bearing("cwru_6205_de")
+    runs = {}
+    for name, spall in (("healthy", None), ("outer", _spall("outer", clock_to_azimuth_deg(6))),
+                        ("inner", _spall("inner", 180.0))):
+        r = simulate(bearing, CWRU_OP, duration_s=1.0, settle_s=0.05, fs_hz=12000.0,
+                     race_spall=spall)
+        assert r.status == "SUCCESS"
+        f, a = envelope_spectrum(r.channel("housing_z_accel_m_s2"), 12000.0, band_hz=BAND_HZ)
+        runs[name] = (r, summarise(r, bearing, CWRU_OP), f, a)
+    return bearing, runs
+
+
+def test_outer_spall_at_6_gives_bpfo(cwru_runs):
+    bearing, runs = cwru_runs
+    r, s, f, a = runs["outer"]
+    freqs = characteristic_frequencies(bearing, CWRU_OP.speed_rpm)
+    # Every ball passage strikes: the spall sits in the middle of the load zone.
+    assert s["strikes_inner"] == 0
+    assert s["strikes_outer"] == pytest.approx(freqs["bpfo_hz"] * 1.0, rel=BPFO_RTOL)
+    peak_hz, _ = peak_near(f, a, freqs["bpfo_hz"], tolerance=0.05)
+    assert peak_hz == pytest.approx(freqs["bpfo_hz"], rel=BPFO_RTOL)
+    assert line_to_median_ratio(f, a, freqs["bpfo_hz"], 0.03) > 5.0
+
+
+def test_inner_spall_gives_bpfi_with_shaft_sidebands(cwru_runs):
+    bearing, runs = cwru_runs
+    r, s, f, a = runs["inner"]
+    freqs = characteristic_frequencies(bearing, CWRU_OP.speed_rpm)
+    assert s["strikes_outer"] == 0
+    # The spall turns with the shaft and strikes only the balls in the load zone.
+    assert 0.3 * freqs["bpfi_hz"] < s["strikes_inner"] < 1.02 * freqs["bpfi_hz"]
+    peak_hz, _ = peak_near(f, a, freqs["bpfi_hz"], tolerance=0.03)
+    assert peak_hz == pytest.approx(freqs["bpfi_hz"], rel=0.01)
+    assert line_to_median_ratio(f, a, freqs["bpfi_hz"], 0.02) > 2.0
+    # The load zone modulates the strikes at the shaft rate: 1x and a BPFI sideband stand out.
+    assert line_to_median_ratio(f, a, freqs["shaft_hz"], 0.03) > 5.0
+    lower = freqs["bpfi_hz"] - freqs["shaft_hz"]
+    assert line_to_median_ratio(f, a, lower, 0.02) > 2.0
+
+
+def test_healthy_bearing_shows_neither(cwru_runs):
+    bearing, runs = cwru_runs
+    r, s, f, a = runs["healthy"]
+    freqs = characteristic_frequencies(bearing, CWRU_OP.speed_rpm)
+    assert s["strikes_inner"] == s["strikes_outer"] == 0
+    for key in ("bpfo_hz", "bpfi_hz"):
+        # White-noise bound of simcore.envelope's tests: the ratio exceeds 4 in 0.1% of trials.
+        assert line_to_median_ratio(f, a, freqs[key], 0.03) < 4.0
+
+
+def test_events_are_ordered_and_consistent(cwru_runs):
+    _, runs = cwru_runs
+    r = runs["outer"][0]
+    ev = recorded_events(r)
+    assert np.all(np.diff(ev[:, K.EVENT_ENTRY]) > 0)
+    assert np.all(ev[:, K.EVENT_EXIT] >= ev[:, K.EVENT_ENTRY])
+    assert np.all((ev[:, K.EVENT_PEAK_TIME] >= ev[:, K.EVENT_ENTRY])
+                  & (ev[:, K.EVENT_PEAK_TIME] <= ev[:, K.EVENT_EXIT]))
+    assert np.all(ev[:, K.EVENT_PEAK_LOAD] > 0)
+    assert r.events_lost == 0
+
+
+def test_ball_pit_strikes_once_per_spin_period_per_race():
+    """Condition 1, the pit at the ball/inner-race contact at t = 0 (Fig. 6a).
+
+    It meets the inner race once per spin period. It meets the outer race too: the inner and
+    outer contact tracks on the ball lie α_i + α_o - 2β ≈ 2.6° apart, well inside the pit's
+    13.7° rim (see the closing notes of the defect issue); the paper reports inner strikes only.
+    """
+    fa, fr, angle = NIU_CONDITIONS[1]
+    bearing = load_bearing("niu2017", contact_angle_deg=angle)
+    op = OperatingPoint(NIU_SPEED_RPM, fa, fr)
+    qs = solve_quasistatic(bearing, op.speed_rpm, fa, fr)
+    direction = pit_direction_at_contact(qs, bearing, 0, "inner")
+    r = simulate(bearing, op, duration_s=0.05, settle_s=0.02, fs_hz=12000.0,
+                 ball_defect=BallDefect(ball=0, diameter_m=3e-3, direction=direction))
+    s = summarise(r, bearing, op)
+    periods = s["ball_spin_hz"] * 0.05
+    assert abs(s["strikes_inner"] - periods) <= 1.0
+    assert abs(s["strikes_outer"] - periods) <= 1.0
+    # A pit turned 90° from the contact track never meets a race.
+    spin_axis_side = np.cross(direction, [0.0, 1.0, 0.0])
+    r2 = simulate(bearing, op, duration_s=0.05, settle_s=0.02, fs_hz=12000.0,
+                  ball_defect=BallDefect(ball=0, diameter_m=3e-3,
+                                         direction=tuple(_off_track(r, direction))))
+    s2 = summarise(r2, bearing, op)
+    assert s2["strikes_inner"] == s2["strikes_outer"] == 0
+    assert np.linalg.norm(spin_axis_side) > 0
+
+
+def _off_track(result, direction):
+    """A ball-frame direction along the ball's spin axis at t = 0 (the pole of its tracks)."""
+    j = 0
+    o = K.S_BALLS + K.BALL_STRIDE * j
+    del o
+    qs = result.quasistatic
+    beta = qs.kinematics.attitude_angle_rad[0]
+    psi = qs.azimuth_rad[0]
+    e_r = np.array([0.0, -np.sin(psi), np.cos(psi)])
+    # Spin axis in the orbiting frame: -cos β e_x + sin β e_r (see simcore.model.initial_state).
+    axis = -np.cos(beta) * np.array([1.0, 0.0, 0.0]) + np.sin(beta) * e_r
+    return axis / np.linalg.norm(axis)
