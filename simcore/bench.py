@@ -83,13 +83,15 @@ def _time_kernel_calls(y: np.ndarray, params: np.ndarray, repeat: int) -> tuple[
     return t_rhs, t_obs
 
 
-@njit(cache=True)
+# Not cached: numba's cache tracks only this file, so a cached loop would keep an old inlined
+# copy of the kernels after they change.
+@njit
 def _rhs_loop(y, p, w, dydt, n):
     for _ in range(n):
         K.bearing_rhs(0.0, y, p, w, dydt)
 
 
-@njit(cache=True)
+@njit
 def _observe_loop(y, p, w, out, n):
     for _ in range(n):
         K.bearing_observe(0.0, y, p, w, out)

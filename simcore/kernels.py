@@ -35,7 +35,9 @@ TRACTION_NIU2017 = 0  # μ = μ_max·min(u/u_sat, 1): paper Eq. 18 (μ_max = 0.0
 TRACTION_COULOMB = 1  # μ = μ_max·u/sqrt(u² + u_reg²): regularised Coulomb friction
 
 #: Size of the per-contact diagnostics record written by race_contact (see its docstring).
-CONTACT_DIAG_SIZE = 22
+CONTACT_DIAG_SIZE = 28
+DIAG_DEFECT_LEVER = 22  # 3: ball centre -> point touching a defect [m]
+DIAG_DEFECT_NORMAL = 25  # 3: line of that contact force
 
 
 # ---------------------------------------------------------------------------------------------
@@ -201,6 +203,17 @@ def rotate_to_inertial(q, b0, b1, b2):
     v1 = 2.0 * (xy + wz) * b0 + (1.0 - 2.0 * (xx + zz)) * b1 + 2.0 * (yz - wx) * b2
     v2 = 2.0 * (xz - wy) * b0 + 2.0 * (yz + wx) * b1 + (1.0 - 2.0 * (xx + yy)) * b2
     return v0, v1, v2
+
+
+@njit(cache=True, error_model="numpy")
+def _store_defect_contact(diag, l0, l1, l2, n0, n1, n2):
+    diag[20] = 1.0
+    diag[DIAG_DEFECT_LEVER] = l0
+    diag[DIAG_DEFECT_LEVER + 1] = l1
+    diag[DIAG_DEFECT_LEVER + 2] = l2
+    diag[DIAG_DEFECT_NORMAL] = n0
+    diag[DIAG_DEFECT_NORMAL + 1] = n1
+    diag[DIAG_DEFECT_NORMAL + 2] = n2
 
 
 @njit(cache=True, error_model="numpy")
@@ -505,7 +518,8 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
         centres, counted as the paper does from the signs of v_y at A1, Ok and A2; [19] θ_b of
         the pit for this race [rad] (only with a pit; π otherwise); [20] 1 while the pit is
         under the contact (θ_b < θ_d) or the contact lies over a spall, else 0; [21] the
-        approach the intact surfaces would have [m]. All else zero when there is no contact.
+        approach the intact surfaces would have [m]; [22:25], [25:28] the lever and line of a
+        defect contact (valid while [20] = 1). Entries 6-18 are written in diagnostics mode only.
 
     Returns
     -------
@@ -515,8 +529,14 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
     for i in range(3):
         force[i] = 0.0
         moment[i] = 0.0
-    for i in range(CONTACT_DIAG_SIZE):
+    # Zero only what every call writes or reads; the rest is written in diagnostics mode only
+    # (zeroing all of diag on every call cost 15% of the right-hand side).
+    for i in range(6):
         diag[i] = 0.0
+    if diagnostics:
+        for i in range(6, DIAG_DEFECT_LEVER):
+            diag[i] = 0.0
+    diag[20] = 0.0
     # Ball centre relative to the race centre; its azimuthal plane.
     dx = ball_pos[0] - race_pos[0]
     dy = ball_pos[1] - race_pos[1]
@@ -532,14 +552,16 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
     delta = dist - (groove_factor - 0.5) * ball_diameter_m
     diag[19] = math.pi
     diag[21] = delta
-    over_spall = False
+    # A defect under the contact changes the approach and the line of the normal force; its
+    # point of application (lever from the ball centre) and line go to diag, so that the
+    # healthy path keeps few live values.
     if spall[SPALL_RACE] == race:
-        over_spall, spall_delta, sl0, sl1, sl2, sn0, sn1, sn2 = spall_interference(
+        inside, spall_delta, l0, l1, l2, n0, n1, n2 = spall_interference(
             ball_pos, race_pos, groove_axial_m, groove_radius_m,
-            groove_factor * ball_diameter_m, 0.5 * ball_diameter_m, vx / dist, vr / dist, ery,
-            erz, dist, spall, spall_azimuth)
-        if over_spall:
-            diag[20] = 1.0
+            groove_factor * ball_diameter_m, half, vx / dist, vr / dist, ery, erz, dist, spall,
+            spall_azimuth)
+        if inside:
+            _store_defect_contact(diag, l0, l1, l2, n0, n1, n2)
             delta = spall_delta
     if delta <= 0.0:
         return False
@@ -549,35 +571,15 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
     zk0 = ux
     zk1 = ur * ery
     zk2 = ur * erz
-    # Point of application of the normal force (relative to the ball centre) and its line.
-    lever0 = half * zk0
-    lever1 = half * zk1
-    lever2 = half * zk2
-    nx = zk0
-    ny = zk1
-    nz = zk2
-    if over_spall:
-        lever0 = sl0
-        lever1 = sl1
-        lever2 = sl2
-        nx = sn0
-        ny = sn1
-        nz = sn2
     if pit[PIT_ACTIVE] > 0.0:
         theta_b, rim_delta, n0, n1, n2, w0, w1, w2 = pit_rim_interference(
             zk0, zk1, zk2, dist, half, groove_factor * ball_diameter_m, ball_quat, pit)
         diag[19] = theta_b
         if theta_b < pit[PIT_HALF_ANGLE]:
-            diag[20] = 1.0
+            _store_defect_contact(diag, half * n0, half * n1, half * n2, w0, w1, w2)
             delta = rim_delta
             if delta <= 0.0:
                 return False  # the pit unloads this contact
-            lever0 = half * n0
-            lever1 = half * n1
-            lever2 = half * n2
-            nx = w0
-            ny = w1
-            nz = w2
     # Rolling direction yk = e_t = e_x × e_r, and major axis xk = yk × zk.
     yk0 = 0.0
     yk1 = -erz
@@ -588,18 +590,28 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
     rel_v1 = ball_vel[1] - race_vel[1]
     rel_v2 = ball_vel[2] - race_vel[2]
     # The curvature centre also moves with the ball's azimuth, but only tangentially to zk.
+    defect = diag[20] > 0.0
+    if defect:
+        nx = diag[DIAG_DEFECT_NORMAL]
+        ny = diag[DIAG_DEFECT_NORMAL + 1]
+        nz = diag[DIAG_DEFECT_NORMAL + 2]
+    else:
+        nx = zk0
+        ny = zk1
+        nz = zk2
     delta_rate = rel_v0 * nx + rel_v1 * ny + rel_v2 * nz
     q_elastic = stiffness * delta * math.sqrt(delta)
     load = q_elastic * (1.0 + damping_ratio * delta_rate)
     if load < 0.0:
         load = 0.0
     # Normal force on the ball pushes it away from the contact point; off the ball centre's
-    # line only at a pit rim.
+    # line only at a defect (pit rim or spall edge).
     force[0] = -load * nx
     force[1] = -load * ny
     force[2] = -load * nz
-    if diag[20] > 0.0:
-        m0, m1, m2 = cross(lever0, lever1, lever2, force[0], force[1], force[2])
+    if defect:
+        m0, m1, m2 = cross(diag[DIAG_DEFECT_LEVER], diag[DIAG_DEFECT_LEVER + 1],
+                           diag[DIAG_DEFECT_LEVER + 2], force[0], force[1], force[2])
         moment[0] += m0
         moment[1] += m1
         moment[2] += m2
