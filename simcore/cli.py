@@ -10,6 +10,8 @@ quasistatic
     Jones-Harris quasi-static equilibrium under combined axial and radial load.
 simulate
     Runs the dynamic Gupta-type model and writes signals.parquet and summary.json.
+reproduce
+    Runs the seed paper's four conditions with its ball-defect placements; writes a report.
 bench
     Real-time factor of the dynamic model on the benchmark cases (a benchmark, not a test).
 bench-quasistatic
@@ -126,6 +128,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--strips", type=int, default=None,
                    help="Gauss-Legendre traction strips per contact ellipse (default 5; 0 = none)")
 
+    p = sub.add_parser("reproduce", help="the seed paper's four conditions with a ball defect")
+    p.add_argument("--conditions", default="1,2,3,4", help="comma-separated subset of 1,2,3,4")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--json", action="store_true", help="print results.json on stdout")
+
     p = sub.add_parser("bench", help="real-time factor of the dynamic model")
     p.add_argument("--duration-s", type=_number("duration", allow_zero=False), default=0.05,
                    help="simulated time per case [s] (0.05)")
@@ -216,6 +223,19 @@ def _cmd_simulate(args: argparse.Namespace) -> dict:
     return summary
 
 
+def _cmd_reproduce(args: argparse.Namespace) -> dict:
+    from simcore.reproduce import reproduce
+
+    try:
+        conditions = tuple(int(c) for c in args.conditions.split(",") if c.strip())
+    except ValueError:
+        raise InputError(f"--conditions: must be a comma-separated subset of 1,2,3,4 "
+                         f"(got {args.conditions!r})") from None
+    if not conditions:
+        raise InputError("--conditions: give at least one of 1,2,3,4")
+    return reproduce(conditions, args.out)
+
+
 def _cmd_bench(args: argparse.Namespace) -> list[dict]:
     from simcore.bench import run_dynamic_benchmark
 
@@ -236,6 +256,15 @@ def _print_bench(rows: list[dict]) -> None:
 def _print_human(command: str, result) -> None:
     if command == "bench":
         _print_bench(result)
+        return
+    if command == "reproduce":
+        for c, res in result["conditions"].items():
+            sp = res["spectra"]
+            print(f"condition {c}: strikes inner {res['strikes_inner']['value']}, outer "
+                  f"{res['strikes_outer']['value']}; envelope BDF "
+                  f"{sp['bdf_envelope_peak_hz']['value']:.1f} Hz, 2BDF "
+                  f"{sp['two_bdf_envelope_peak_hz']['value']:.1f} Hz")
+        print(f"runtime {result['runtime_s']:.1f} s")
         return
     if command == "simulate":
         keys = ("status", "cage_hz", "ball_spin_hz", "alpha_inner_deg", "alpha_outer_deg",
@@ -273,6 +302,7 @@ _COMMANDS = {
     "quasistatic": _cmd_quasistatic,
     "bench-quasistatic": _cmd_bench_quasistatic,
     "simulate": _cmd_simulate,
+    "reproduce": _cmd_reproduce,
     "bench": _cmd_bench,
 }
 

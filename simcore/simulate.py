@@ -222,6 +222,7 @@ def simulate(bearing: Bearing, operating: OperatingPoint, *, duration_s: float,
     if still_open:
         events = np.vstack([events, np.array(still_open)])
         events = events[np.argsort(events[:, K.EVENT_ENTRY], kind="stable")]
+    events = merge_events(events, event_merge_gap_s(bearing, operating))
     return SimulationResult(
         status=STATUS_NAMES[res.status], message=res.message, time_s=res.out_t[:n_samples],
         observed=res.out[:n_samples], balls=bearing.geometry.balls, steps=res.n_steps,
@@ -298,6 +299,39 @@ def summarise(result: SimulationResult, bearing: Bearing, operating: OperatingPo
         "rtf": result.rtf,
     }
     return summary
+
+
+def event_merge_gap_s(bearing: Bearing, operating: OperatingPoint) -> float:
+    """Gap below which two defect contacts on one race are one strike [s].
+
+    A lightly loaded ball can lose and regain the race while the defect passes (the contact
+    flickers); genuine strikes on one race recur no faster than once per ball passage (spalls)
+    or once per spin period (a pit). A fifth of the shorter of 1/BPFI and 1/(2·BSF) separates
+    the two with a wide margin.
+    """
+    f = characteristic_frequencies(bearing, max(operating.speed_rpm, 1.0))
+    return 0.2 * min(1.0 / f["bpfi_hz"], 1.0 / (2.0 * f["bsf_hz"]))
+
+
+def merge_events(events: np.ndarray, gap_s: float) -> np.ndarray:
+    """Merge defect contacts on the same race that are less than ``gap_s`` apart."""
+    if events.shape[0] < 2:
+        return events
+    merged: list[np.ndarray] = []
+    last_by_race: dict[int, int] = {}
+    for row in events:
+        race = int(row[K.EVENT_RACE])
+        k = last_by_race.get(race)
+        if k is not None and row[K.EVENT_ENTRY] - merged[k][K.EVENT_EXIT] < gap_s:
+            prev = merged[k]
+            prev[K.EVENT_EXIT] = max(prev[K.EVENT_EXIT], row[K.EVENT_EXIT])
+            if row[K.EVENT_PEAK_LOAD] > prev[K.EVENT_PEAK_LOAD]:
+                prev[K.EVENT_PEAK_LOAD] = row[K.EVENT_PEAK_LOAD]
+                prev[K.EVENT_PEAK_TIME] = row[K.EVENT_PEAK_TIME]
+            continue
+        merged.append(row.copy())
+        last_by_race[race] = len(merged) - 1
+    return np.array(merged)
 
 
 def recorded_events(result: SimulationResult) -> np.ndarray:
