@@ -127,9 +127,15 @@ def run_condition(condition: int, placement_direction=None) -> ConditionRuns:
     return ConditionRuns(condition, healthy, defect, other, tuple(placement_direction))
 
 
+#: Narrowest envelope band [Hz]: the band must pass the fault's modulation sidebands, up to
+#: about 2·BDF ± f_c ≈ 480 Hz here, on both sides of its centre; the kurtogram alone picked
+#: 190 Hz wide bands in condition 4, which cannot show the 229.5 Hz line at all.
+MIN_BAND_HZ = 1000.0
+
+
 def _spectrum(result: SimulationResult):
     acc = result.channel("housing_z_accel_m_s2")
-    band = best_band_hz(acc, FS_HZ)
+    band = best_band_hz(acc, FS_HZ, min_bandwidth_hz=MIN_BAND_HZ)
     f, a = envelope_spectrum(acc, FS_HZ, band_hz=band)
     return f, a, band
 
@@ -245,8 +251,11 @@ def _figures(all_runs: dict[int, ConditionRuns], out_dir: Path) -> list[str]:
         axes[3].plot(f[keep], a[keep], lw=0.8)
         axes[3].set_xlabel(f"frequency [Hz] (envelope of {band[0]:.0f}-{band[1]:.0f} Hz)")
         axes[3].set_ylabel("envelope spectrum")
-        axes[4].plot(t[show], np.degrees(r.ball(0, "alpha_inner_rad"))[show], label="α_i")
-        axes[4].plot(t[show], np.degrees(r.ball(0, "alpha_outer_rad"))[show], label="α_o")
+        for race, label in (("inner", "α_i"), ("outer", "α_o")):
+            # No contact, no contact angle: leave gaps rather than zeros.
+            alpha = np.where(r.ball(0, f"load_{race}_n") > 0,
+                             np.degrees(r.ball(0, f"alpha_{race}_rad")), np.nan)
+            axes[4].plot(t[show], alpha[show], label=label)
         axes[4].plot(t[show], np.degrees(r.ball(0, "beta_rad"))[show], label="β")
         axes[4].set_ylabel("angle [deg]")
         axes[4].legend(loc="upper right")
