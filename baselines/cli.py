@@ -1,0 +1,482 @@
+"""``python -m baselines``: train, evaluate and benchmark the baseline classifiers.
+
+Usage::
+
+    python -m baselines train --data DIR --model envelope|wdcnn --out RUN_DIR [--epochs N]
+        [--seed S] [--target label|fault_type] [--window 2048] [--hop 2048]
+        [--normalize none|zscore|rms] [--channels A,B] [--threads 1]
+    python -m baselines evaluate --model RUN_DIR --data DIR2 [--label-map fault_type|label]
+        [--split all|train|val|test] [--channels A,B] [--out DIR]
+    python -m baselines benchmark --data DIR --out DIR [--models envelope,wdcnn] [--epochs N]
+        [--seed S] [--window 2048] [--hop 2048] [--channels A,B]
+
+``train`` fits on the dataset's ``train`` split (``val`` is not used: no early stopping, a
+fixed number of epochs) and scores the ``test`` split; it writes ``RUN_DIR/model.pt``,
+``RUN_DIR/metrics.json`` and ``RUN_DIR/confusion.png``. ``evaluate`` scores a trained model
+on any dataset (default: all its records, every split — it is another dataset), resampling
+records whose ``fs_hz`` differs from the model's (``data.resampled_note`` in the metrics says
+so); it prints the metrics as JSON and, with ``--out``, writes ``metrics.json`` and
+``confusion.png`` there. ``--label-map fault_type`` scores the four classes normal, inner,
+outer, ball (a predicted label counts as its fault type); ``label`` scores full labels (labels
+the model never saw count as errors and are listed under ``unseen_labels``).
+
+Headline metrics are **per record**: each record's prediction is the majority vote of its
+windows (windows of one record are not independent samples, so per-record scores are the
+leakage-honest ones). The same metrics per window are under ``per_window``.
+
+``benchmark`` runs the standard tasks for each model and writes ``OUT/benchmark.md`` (a
+markdown table), ``OUT/benchmark.json`` and one confusion-matrix PNG per task and model:
+
+- ``in_domain``: train on ``train``, test on ``test``, all labels;
+- ``cross_load``: operating points are the distinct (speed_rpm, radial_load_n) pairs, or
+  ``load_hp`` for CWRU (records whose loads are NaN); for each operating point in turn, train
+  on the ``train`` records of the others and test on *all* records of the held-out one (runs
+  never span operating points, and the disjointness of runs is asserted); the table gives the
+  mean over folds and each fold. Skipped with a note when there are fewer than 2 or more
+  than 8 operating points;
+- ``ball_detectability``: from the in-domain test predictions, per-record accuracy on ball
+  records whose defect struck a race (strikes_inner + strikes_outer > 0) and on those where
+  it never did (== 0; near chance by construction).
+
+Bad input prints one line on stderr (``error: ...``) and exits with code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from baselines.data import (
+    DEFAULT_HOP,
+    DEFAULT_WINDOW,
+    LABEL_MAPS,
+    NORMALIZATIONS,
+    WindowSet,
+    assert_disjoint_runs,
+    class_names,
+    load_records,
+    make_windows,
+    resample_note,
+)
+from baselines.metrics import classification_metrics, majority_vote, write_confusion_png
+from baselines.models import (
+    DEFAULT_NORMALIZE,
+    DEFAULT_THREADS,
+    MODEL_FILE,
+    MODEL_KINDS,
+    load_model,
+    make_model,
+    save_model,
+)
+from datagen.schema import FAULT_TYPES, SPLITS, parse_label
+from simcore.errors import InputError
+
+EXIT_USAGE = 2
+METRICS_FILE = "metrics.json"
+CONFUSION_FILE = "confusion.png"
+MAX_OPERATING_POINTS = 8
+HEADLINE_NOTE = ("headline metrics are per record (majority vote of the record's windows); "
+                 "per-window metrics are under per_window")
+
+
+class _OneLineParser(argparse.ArgumentParser):
+    def error(self, message: str):  # noqa: D102 - argparse hook
+        raise InputError(f"{self.prog}: {message}")
+
+
+def _channels(text: str | None) -> list[str] | None:
+    if text is None:
+        return None
+    items = [c.strip() for c in text.split(",") if c.strip()]
+    if not items:
+        raise InputError("--channels: no channel given")
+    return items
+
+
+def _positive_int(name: str, value: int | None) -> None:
+    if value is not None and value < 1:
+        raise InputError(f"{name}: must be >= 1 (got {value})")
+
+
+# --------------------------------------------------------------------------------------------
+# scoring
+# --------------------------------------------------------------------------------------------
+def _map_classes(classes: list[str], target: str, label_map: str) -> tuple[list[str], list[int]]:
+    """Scored class names and, per model class, the index of its scored class."""
+    if label_map == target:
+        return list(classes), list(range(len(classes)))
+    if label_map == "fault_type" and target == "label":
+        fts = [parse_label(c).fault_type for c in classes]
+        scored = [ft for ft in FAULT_TYPES if ft in fts]
+        return scored, [scored.index(ft) for ft in fts]
+    raise InputError("--label-map: a model trained on fault types cannot score full labels "
+                     "(use --label-map fault_type)")
+
+
+def score(windows: WindowSet, proba: np.ndarray, classes: list[str], target: str,
+          label_map: str) -> dict[str, Any]:
+    """Per-record (headline) and per-window metrics of window probabilities ``proba``."""
+    scored, to_scored = _map_classes(classes, target, label_map)
+    n_scored = len(scored)
+    mapped = np.zeros((proba.shape[0], n_scored))
+    for j, k in enumerate(to_scored):
+        mapped[:, k] += proba[:, j]
+    pred_w = np.argmax(mapped, axis=1) if len(mapped) else np.zeros(0, dtype=np.int64)
+    meta = windows.records.meta
+    n_rec = len(meta)
+    pred_r = majority_vote(windows.record_index, pred_w, mapped, n_rec)
+    has = pred_r >= 0
+    truth_r = meta[label_map].to_numpy()
+    names = np.asarray(scored, dtype=object)
+    labels = (list(scored) + [c for c in class_names(truth_r, label_map) if c not in scored])
+    per_record = classification_metrics(
+        truth_r[has], names[pred_r[has]], labels,
+        fault_type=meta["fault_type"].to_numpy()[has],
+        strikes_inner=meta["strikes_inner"].to_numpy()[has],
+        strikes_outer=meta["strikes_outer"].to_numpy()[has])
+    rec = windows.record_index
+    per_window = classification_metrics(
+        windows.labels(label_map), names[pred_w], labels,
+        fault_type=meta["fault_type"].to_numpy()[rec],
+        strikes_inner=meta["strikes_inner"].to_numpy()[rec],
+        strikes_outer=meta["strikes_outer"].to_numpy()[rec])
+    out = dict(per_record)
+    out["headline"] = "per_record"
+    out["headline_note"] = HEADLINE_NOTE
+    out["label_map"] = label_map
+    out["unseen_labels"] = [c for c in labels if c not in scored]
+    out["records_without_windows"] = meta["record_id"].to_numpy()[~has].tolist()
+    out["per_window"] = per_window
+    out["predictions"] = [{"record_id": r, "truth": t, "predicted": p}
+                          for r, t, p in zip(meta["record_id"].to_numpy()[has], truth_r[has],
+                                             names[pred_r[has]], strict=True)]
+    return out
+
+
+def _write_metrics(out_dir: Path, metrics: dict[str, Any], title: str) -> None:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    png = write_confusion_png(out_dir / CONFUSION_FILE, metrics["confusion_matrix"],
+                              metrics["labels"], title)
+    metrics["confusion_png"] = None if png is None else CONFUSION_FILE
+    (out_dir / METRICS_FILE).write_text(json.dumps(_jsonable(metrics), indent=2) + "\n")
+
+
+def _jsonable(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+# --------------------------------------------------------------------------------------------
+# train / evaluate
+# --------------------------------------------------------------------------------------------
+def fit_model(kind: str, train: WindowSet, target: str, *, epochs: int | None, seed: int,
+              threads: int = DEFAULT_THREADS, features: np.ndarray | None = None):
+    """A model of ``kind`` trained on the windows ``train`` (classes: those present)."""
+    classes = class_names(train.labels(target), target)
+    if not classes:
+        raise InputError("train: no training windows")
+    model = make_model(kind, classes, window=train.window, epochs=epochs, seed=seed,
+                       threads=threads)
+    lookup = {c: i for i, c in enumerate(classes)}
+    y = np.array([lookup[c] for c in train.labels(target)], dtype=np.int64)
+    model.fit(train, y, features=features)
+    return model
+
+
+def cmd_train(args: argparse.Namespace) -> int:
+    _positive_int("--epochs", args.epochs)
+    normalize = args.normalize or DEFAULT_NORMALIZE[args.model]
+    channels = _channels(args.channels)
+    records = load_records(args.data, channels=channels)
+    windows = make_windows(records, window=args.window, hop=args.hop, normalize=normalize)
+    split = windows.column("split") if len(windows) else np.zeros(0, dtype=object)
+    rec_split = records.meta["split"].to_numpy()
+    train = windows.select_records(rec_split == "train")
+    test = windows.select_records(rec_split == "test")
+    if len(train) == 0:
+        raise InputError(f"--data: {args.data} has no training windows (split 'train', "
+                         f"window {args.window}; {int(np.sum(split == 'train'))} found)")
+    if len(test.records) == 0:
+        raise InputError(f"--data: {args.data} has no records in split 'test'")
+    t0 = time.perf_counter()
+    model = fit_model(args.model, train, args.target, epochs=args.epochs, seed=args.seed,
+                      threads=args.threads)
+    train_s = time.perf_counter() - t0
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    data_config = {"window": args.window, "hop": args.hop, "normalize": normalize,
+                   "fs_hz": records.fs_hz, "target": args.target, "channels": channels,
+                   "trained_on": str(args.data)}
+    save_model(out / MODEL_FILE, model, data_config)
+    metrics = score(test, model.predict_proba(test), model.classes, args.target, args.target)
+    metrics.update({"split": "test", "model": {"kind": model.kind, "hparams": model.hparams,
+                                              "classes": model.classes},
+                    "data": test.metadata(), "train_windows": len(train),
+                    "train_seconds": train_s,
+                    "seconds_per_epoch": float(np.mean([h["seconds"]
+                                                        for h in model.history]))})
+    _write_metrics(out, metrics, f"{model.kind} on {Path(args.data).name} (test, per record)")
+    if not args.quiet:
+        print(f"{model.kind}: test accuracy {metrics['accuracy']:.3f} per record "
+              f"({metrics['n']} records), {metrics['per_window']['accuracy']:.3f} per window; "
+              f"wrote {out / MODEL_FILE} and {out / METRICS_FILE}")
+    return 0
+
+
+def evaluate(model_dir: str | Path, data: str | Path, *, label_map: str = "fault_type",
+             split: str = "all", channels: Sequence[str] | None = None) -> dict[str, Any]:
+    """Metrics of a trained model (run directory) on a dataset (see the module docstring)."""
+    if label_map not in LABEL_MAPS:
+        raise InputError(f"--label-map: must be one of {', '.join(LABEL_MAPS)}")
+    model, cfg = load_model(model_dir)
+    records = load_records(data, fs_hz=cfg["fs_hz"],
+                           splits=None if split == "all" else [split], channels=channels)
+    windows = make_windows(records, window=cfg["window"], hop=cfg["hop"],
+                           normalize=cfg["normalize"])
+    if len(windows) == 0:
+        raise InputError(f"--data: no record of {data} is as long as one window "
+                         f"({cfg['window']} samples at {records.fs_hz:g} Hz)")
+    metrics = score(windows, model.predict_proba(windows), model.classes, cfg["target"],
+                    label_map)
+    metrics.update({"split": split, "model": {"kind": model.kind, "dir": str(model_dir),
+                                              "classes": model.classes,
+                                              "trained_on": cfg.get("trained_on")},
+                    "data": windows.metadata(),
+                    "resampled": resample_note(records.resampled, records.fs_hz)})
+    return metrics
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    metrics = evaluate(args.model, args.data, label_map=args.label_map, split=args.split,
+                       channels=_channels(args.channels))
+    if args.out:
+        _write_metrics(Path(args.out), metrics,
+                       f"{metrics['model']['kind']} on {Path(args.data).name} ({args.label_map})")
+    if metrics["resampled"]:
+        print(f"note: {metrics['resampled']}", file=sys.stderr)
+    print(json.dumps(_jsonable({k: v for k, v in metrics.items() if k != "predictions"}),
+                     indent=2))
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
+# benchmark
+# --------------------------------------------------------------------------------------------
+def operating_points(meta) -> tuple[list[str], np.ndarray]:
+    """Names of the operating points and each record's index among them (see module doc)."""
+    loads = meta["radial_load_n"].to_numpy(dtype=float)
+    if np.all(np.isnan(loads)):
+        hp = meta["load_hp"].to_numpy(dtype=float)
+        keys = [f"load_hp={v:g}" for v in hp]
+    else:
+        keys = [f"{s:g} rpm / {r:g} N" for s, r in
+                zip(meta["speed_rpm"].to_numpy(dtype=float), loads, strict=True)]
+    names = sorted(set(keys))
+    index = {k: i for i, k in enumerate(names)}
+    return names, np.array([index[k] for k in keys], dtype=np.int64)
+
+
+def _fmt(v: Any) -> str:
+    return "–" if v is None else f"{v:.3f}"
+
+
+def cmd_benchmark(args: argparse.Namespace) -> int:
+    _positive_int("--epochs", args.epochs)
+    kinds = [k.strip() for k in args.models.split(",") if k.strip()]
+    for k in kinds:
+        if k not in MODEL_KINDS:
+            raise InputError(f"--models: unknown model {k!r} (legal: {', '.join(MODEL_KINDS)})")
+    out = Path(args.out)
+    records = load_records(args.data, channels=_channels(args.channels))
+    meta = records.meta
+    rec_split = meta["split"].to_numpy()
+    op_names, op_index = operating_points(meta)
+    results: dict[str, Any] = {"data": str(args.data), "records": records.metadata(),
+                               "operating_points": op_names, "headline": HEADLINE_NOTE,
+                               "tasks": {}}
+    rows: list[tuple[str, str, dict[str, Any] | None, str]] = []
+    out.mkdir(parents=True, exist_ok=True)
+    for kind in kinds:
+        windows = make_windows(records, window=args.window, hop=args.hop,
+                               normalize=DEFAULT_NORMALIZE[kind])
+        probe = make_model(kind, ["x"], window=args.window)
+        t0 = time.perf_counter()
+        feats = probe.features(windows)  # computed once, subset per task
+        feature_s = time.perf_counter() - t0
+
+        def run(train_mask, test_mask, kind=kind, windows=windows, feats=feats):
+            train = windows.select_records(train_mask)
+            test = windows.select_records(test_mask)
+            assert_disjoint_runs(train.records.meta, test.records.meta)
+            if len(train) == 0 or len(test) == 0:
+                return None
+            model = fit_model(kind, train, "label", epochs=args.epochs, seed=args.seed,
+                              features=feats[train_mask[windows.record_index]])
+            proba = model.predict_proba(test, features=feats[test_mask[windows.record_index]])
+            return score(test, proba, model.classes, "label", "label") | {
+                "train_windows": len(train), "test_windows": len(test),
+                "seconds_per_epoch": float(np.mean([h["seconds"] for h in model.history]))}
+
+        # in-domain
+        m = run(rec_split == "train", rec_split == "test")
+        task = results["tasks"].setdefault("in_domain", {})
+        task[kind] = m
+        if m is not None:
+            m["feature_seconds"] = feature_s
+            write_confusion_png(out / f"confusion_in_domain_{kind}.png",
+                                m["confusion_matrix"], m["labels"], f"{kind}: in-domain")
+        rows.append(("in_domain", kind, m, "train split → test split" if m else
+                     "no train or test windows"))
+        # cross-load
+        task = results["tasks"].setdefault("cross_load", {})
+        if not 2 <= len(op_names) <= MAX_OPERATING_POINTS:
+            note = (f"skipped: {len(op_names)} operating point(s) (needs 2-"
+                    f"{MAX_OPERATING_POINTS})")
+            task[kind] = {"skipped": note}
+            rows.append(("cross_load", kind, None, note))
+        else:
+            folds = {}
+            for k, name in enumerate(op_names):
+                fm = run((op_index != k) & (rec_split == "train"), op_index == k)
+                folds[name] = fm
+            done = {n: f for n, f in folds.items() if f is not None}
+            mean = {key: (float(np.mean([f[key] for f in done.values()
+                                         if f[key] is not None]))
+                          if any(f[key] is not None for f in done.values()) else None)
+                    for key in ("accuracy", "macro_f1")} if done else None
+            if mean is not None:
+                mean["per_window"] = {"accuracy": float(np.mean(
+                    [f["per_window"]["accuracy"] for f in done.values()]))}
+                mean["n"] = int(sum(f["n"] for f in done.values()))
+            task[kind] = {"mean": mean, "folds": folds}
+            for name, fm in done.items():
+                slug = "".join(c if c.isalnum() else "_" for c in name)
+                write_confusion_png(out / f"confusion_cross_load_{kind}_{slug}.png",
+                                    fm["confusion_matrix"], fm["labels"],
+                                    f"{kind}: test on {name}")
+            rows.append(("cross_load", kind, mean, f"mean of {len(done)} fold(s)"))
+            for name, fm in folds.items():
+                rows.append(("cross_load", kind, fm, f"test on {name}"))
+        # ball detectability (from the in-domain predictions)
+        m = results["tasks"]["in_domain"][kind]
+        task = results["tasks"].setdefault("ball_detectability", {})
+        if m is None:
+            task[kind] = None
+        else:
+            task[kind] = {k: m.get(k) for k in (
+                "accuracy_striking_ball", "n_striking_ball", "accuracy_non_striking_ball",
+                "n_non_striking_ball", "accuracy_struck", "n_struck")}
+    lines = [f"# Benchmark on `{Path(args.data).name}`", "",
+             f"{records.metadata()['records']} records at {records.fs_hz:g} Hz; windows of "
+             f"{args.window} samples every {args.hop}; seed {args.seed}. Accuracy and macro F1 "
+             "are **per record** (majority vote of its windows); per-window accuracy beside.",
+             "", "| task | model | accuracy | macro F1 | per-window acc. | records | note |",
+             "|---|---|---|---|---|---|---|"]
+    for task_name, kind, m, note in rows:
+        if m is None:
+            lines.append(f"| {task_name} | {kind} | – | – | – | – | {note} |")
+            continue
+        lines.append(f"| {task_name} | {kind} | {_fmt(m.get('accuracy'))} | "
+                     f"{_fmt(m.get('macro_f1'))} | {_fmt(m['per_window']['accuracy'])} | "
+                     f"{m.get('n', '–')} | {note} |")
+    lines += ["", "## Ball-fault detectability (in-domain test records)", "",
+              "| model | struck ball acc. | n | never-struck ball acc. | n | "
+              "accuracy_struck |", "|---|---|---|---|---|---|"]
+    for kind in kinds:
+        b = results["tasks"]["ball_detectability"].get(kind) or {}
+        lines.append(f"| {kind} | {_fmt(b.get('accuracy_striking_ball'))} | "
+                     f"{b.get('n_striking_ball', 0)} | "
+                     f"{_fmt(b.get('accuracy_non_striking_ball'))} | "
+                     f"{b.get('n_non_striking_ball', 0)} | {_fmt(b.get('accuracy_struck'))} |")
+    lines += ["", "Figures: " + ", ".join(f"[{p.name}]({p.name})"
+                                          for p in sorted(out.glob("confusion_*.png"))), ""]
+    (out / "benchmark.md").write_text("\n".join(lines))
+    slim = _jsonable(results)
+    for task in slim["tasks"].values():
+        for entry in task.values():
+            for m in ([entry] if entry and "predictions" in entry else
+                      (entry or {}).get("folds", {}).values() if isinstance(entry, dict)
+                      else []):
+                if m:
+                    m.pop("predictions", None)
+    (out / "benchmark.json").write_text(json.dumps(slim, indent=2) + "\n")
+    if not args.quiet:
+        print("\n".join(lines))
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``python -m baselines``."""
+    p = _OneLineParser(prog="baselines", description="Train, evaluate and benchmark the "
+                       "bearingsim baseline classifiers.")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_OneLineParser)
+
+    def window_args(q: argparse.ArgumentParser) -> None:
+        q.add_argument("--window", type=int, default=DEFAULT_WINDOW,
+                       help=f"window length [samples] (default {DEFAULT_WINDOW})")
+        q.add_argument("--hop", type=int, default=DEFAULT_HOP,
+                       help=f"hop between windows [samples] (default {DEFAULT_HOP})")
+        q.add_argument("--channels", default=None, help="comma-separated channels (default all)")
+
+    t = sub.add_parser("train", help="train a model on the train split, score the test split")
+    t.add_argument("--data", required=True, type=Path)
+    t.add_argument("--model", required=True, choices=MODEL_KINDS)
+    t.add_argument("--out", required=True, type=Path)
+    t.add_argument("--epochs", type=int, default=None)
+    t.add_argument("--seed", type=int, default=0)
+    t.add_argument("--target", choices=LABEL_MAPS, default="label")
+    t.add_argument("--normalize", choices=NORMALIZATIONS, default=None,
+                   help="per-window normalisation (default: rms for envelope, zscore for wdcnn)")
+    t.add_argument("--threads", type=int, default=DEFAULT_THREADS)
+    t.add_argument("--quiet", action="store_true")
+    window_args(t)
+    t.set_defaults(func=cmd_train)
+
+    e = sub.add_parser("evaluate", help="score a trained model on a dataset")
+    e.add_argument("--model", required=True, type=Path, help="run directory of `train`")
+    e.add_argument("--data", required=True, type=Path)
+    e.add_argument("--label-map", choices=LABEL_MAPS, default="fault_type")
+    e.add_argument("--split", choices=("all",) + SPLITS, default="all")
+    e.add_argument("--channels", default=None)
+    e.add_argument("--out", type=Path, default=None)
+    e.set_defaults(func=cmd_evaluate)
+
+    b = sub.add_parser("benchmark", help="standard tasks, markdown table")
+    b.add_argument("--data", required=True, type=Path)
+    b.add_argument("--out", required=True, type=Path)
+    b.add_argument("--models", default="envelope,wdcnn")
+    b.add_argument("--epochs", type=int, default=None)
+    b.add_argument("--seed", type=int, default=0)
+    b.add_argument("--quiet", action="store_true")
+    window_args(b)
+    b.set_defaults(func=cmd_benchmark)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI; returns the exit code (0, or 2 on bad input)."""
+    try:
+        args = build_parser().parse_args(argv)
+        return args.func(args)
+    except InputError as exc:
+        print(f"error: {' '.join(str(exc).split())}", file=sys.stderr)
+        return EXIT_USAGE
+    except OSError as exc:
+        print(f"error: {' '.join(str(exc).split())}", file=sys.stderr)
+        return EXIT_USAGE

@@ -1,0 +1,364 @@
+"""baselines: reader (windows, splits, leakage, resampling), metrics, both models end to end
+through the CLI, reproducibility, the CWRU importer round trip and the benchmark."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import scipy.io
+
+from baselines import cli
+from baselines.data import (
+    BearingWindows,
+    LeakageError,
+    assert_no_run_leakage,
+    load_records,
+    make_windows,
+    normalize_windows,
+)
+from baselines.metrics import classification_metrics, majority_vote
+from datagen import import_cwru
+from datagen.manifest import RecordCounter, build_manifest, write_manifest
+from datagen.schema import class_map, orientation_json, parse_label, to_record_table
+from datagen.shards import read_dataset, write_shard
+from simcore.bearing import load_bearing
+from simcore.kinematics import frequency_multipliers
+
+FS = 12000.0
+RECORD_SAMPLES = 4 * 2048  # four windows per record
+BEARING = load_bearing("cwru_6205_de")
+MULT = frequency_multipliers(BEARING).as_dict()
+#: operating points (speed_rpm, radial_load_n)
+OPS = [(1797.0, 500.0), (1772.0, 1000.0), (1750.0, 1500.0), (1730.0, 2000.0)]
+LABELS = ["Normal", "IR007", "OR007@6", "B007"]
+RUNS_PER_CELL = 8  # per (label, operating point): 0-4 train, 5 val, 6-7 test
+SPLIT_OF = ["train"] * 5 + ["val"] + ["test"] * 2
+
+
+def synthetic_signal(label: str, speed_rpm: float, fs: float, n: int, rng: np.random.Generator,
+                     strikes: bool = True) -> np.ndarray:
+    """Impulses at the fault frequency of a 6205 ringing a 3 kHz resonance, plus noise.
+
+    Inner-race impulses are modulated at the shaft frequency, ball impulses at the cage
+    frequency; ``strikes=False`` (or Normal) gives noise only.
+    """
+    fr = speed_rpm / 60.0
+    x = 0.3 * rng.standard_normal(n)
+    ft = parse_label(label).fault_type
+    if ft == "normal" or not strikes:
+        return x.astype(np.float32)
+    rate = {"inner": MULT["bpfi"], "outer": MULT["bpfo"], "ball": 2 * MULT["bsf"]}[ft] * fr
+    t_ring = np.arange(int(0.004 * fs)) / fs
+    ring = np.exp(-t_ring / 0.0008) * np.sin(2 * np.pi * 3000.0 * t_ring)
+    period = 1.0 / rate
+    t0 = rng.uniform(0, period)
+    times = t0 + period * np.arange(int(n / fs / period) + 1)
+    times += rng.normal(0.0, 0.01 * period, times.size)  # slip jitter
+    for tk in times:
+        k = int(round(tk * fs))
+        if k >= n:
+            break
+        amp = 1.0
+        if ft == "inner":
+            amp = 1.0 + 0.6 * np.cos(2 * np.pi * fr * tk)
+        elif ft == "ball":
+            amp = 1.0 + 0.6 * np.cos(2 * np.pi * MULT["ftf"] * fr * tk)
+        seg = ring[: n - k]
+        x[k:k + seg.size] += amp * seg
+    return x.astype(np.float32)
+
+
+def record(rid: str, run: str, split: str, label: str, speed: float, load: float,
+           signal: np.ndarray, fs: float = FS, strikes: tuple[int, int] = (-1, -1),
+           seed: int = 0) -> dict:
+    info = parse_label(label)
+    return {"record_id": rid, "run_id": run, "split": split, "label": label,
+            "fault_type": info.fault_type, "defect_diameter_m": info.diameter_m,
+            "defect_orientation": orientation_json(info.clock), "speed_rpm": speed,
+            "axial_load_n": 0.0, "radial_load_n": load, "contact_angle_deg": 0.0,
+            "load_hp": math.nan, "fs_hz": fs, "channel": "housing_z_accel", "signal": signal,
+            "strikes_inner": strikes[0], "strikes_outer": strikes[1], "seed": seed,
+            "generator_version": "test", "source": "simulated", "source_file": ""}
+
+
+def write_dataset(directory: Path, rows: list[dict]) -> Path:
+    table = to_record_table(rows)
+    counter = RecordCounter()
+    counter.add(table)
+    shards = [write_shard(table, directory, 0, 1)]
+    manifest = build_manifest(config={"test": True}, config_resolved={"test": True},
+                              class_map=class_map(table.column("label").to_pylist()),
+                              counts=counter.to_dict(), bearing=BEARING, shards=shards)
+    write_manifest(directory, manifest)
+    return directory
+
+
+def synthetic_rows(seed: int = 0) -> list[dict]:
+    rng = np.random.default_rng(seed)
+    rows = []
+    for label in LABELS:
+        ft = parse_label(label).fault_type
+        for op, (speed, load) in enumerate(OPS):
+            for r in range(RUNS_PER_CELL):
+                # one ball run in four never strikes (orientation never brings the pit round)
+                struck = not (ft == "ball" and r % 4 == 3)
+                n_strikes = int(RECORD_SAMPLES / FS * speed / 60 * 5) if struck else 0
+                strikes = {"normal": (0, 0), "inner": (n_strikes, 0), "outer": (0, n_strikes),
+                           "ball": (n_strikes // 2, n_strikes - n_strikes // 2)}[ft]
+                run = f"{label}-op{op}-r{r}"
+                sig = synthetic_signal(label, speed, FS, RECORD_SAMPLES, rng, struck)
+                rows.append(record(f"{run}-z", run, SPLIT_OF[r], label, speed, load, sig,
+                                   strikes=strikes, seed=seed))
+    return rows
+
+
+@pytest.fixture(scope="module")
+def synth(tmp_path_factory) -> Path:
+    return write_dataset(tmp_path_factory.mktemp("synth") / "ds", synthetic_rows())
+
+
+#: WDCNN: few epochs, overlapping training windows (hop 1024) to have more of them
+TRAIN_ARGS = {"envelope": [], "wdcnn": ["--epochs", "8", "--hop", "1024"]}
+
+
+@pytest.fixture(scope="module")
+def trained(synth, tmp_path_factory) -> dict[str, Path]:
+    base = tmp_path_factory.mktemp("runs")
+    runs = {}
+    for kind, extra in TRAIN_ARGS.items():
+        out = base / kind
+        assert cli.main(["train", "--data", str(synth), "--model", kind, "--out", str(out),
+                         "--seed", "3", "--quiet", *extra]) == 0
+        runs[kind] = out
+    return runs
+
+
+# ---------------------------------------------------------------------------------------------
+# reader
+# ---------------------------------------------------------------------------------------------
+def test_windows_and_splits(synth):
+    recs = load_records(synth)
+    assert len(recs) == len(LABELS) * len(OPS) * RUNS_PER_CELL and recs.fs_hz == FS
+    assert recs.resampled == {}
+    ws = make_windows(recs, window=2048, hop=1024, normalize="zscore")
+    assert len(ws) == len(recs) * 7 and ws.x.shape == (len(recs) * 7, 2048)
+    assert ws.x.dtype == np.float32
+    np.testing.assert_allclose(ws.x.mean(axis=1), 0.0, atol=1e-5)
+    np.testing.assert_allclose(ws.x.std(axis=1), 1.0, atol=1e-4)
+    # window 1 of record 0 starts at sample 1024
+    raw = recs.signals[0][1024:1024 + 2048]
+    np.testing.assert_allclose(ws.x[1], normalize_windows(raw[None], "zscore")[0], atol=1e-6)
+    # every window inherits its record's split, so train and test runs never meet
+    train = ws.select_records(recs.meta["split"].to_numpy() == "train")
+    test = ws.select_records(recs.meta["split"].to_numpy() == "test")
+    assert set(train.column("split")) == {"train"} and set(test.column("split")) == {"test"}
+    assert not set(train.column("run_id")) & set(test.column("run_id"))
+    # lazy mode (does not fit in memory) gives the same windows
+    lazy = make_windows(recs, window=2048, hop=1024, normalize="zscore", max_bytes=0)
+    assert lazy.x is None
+    np.testing.assert_array_equal(lazy.array(np.arange(10)), ws.x[:10])
+    rms = normalize_windows(ws.x[:3] * 7.0, "rms")
+    np.testing.assert_allclose(np.sqrt(np.mean(rms.astype(float) ** 2, axis=1)), 1.0, rtol=1e-5)
+
+
+def test_torch_dataset(synth):
+    ds = BearingWindows(synth, split="test", label_map="fault_type")
+    assert len(ds) == len(LABELS) * len(OPS) * 2 * 4
+    x, y = ds[0]
+    assert tuple(x.shape) == (1, 2048) and isinstance(y, int)
+    assert ds.classes == ["normal", "inner", "outer", "ball"]
+    assert ds.metadata["records_per_split"] == {"test": len(LABELS) * len(OPS) * 2}
+
+
+def test_leakage_is_detected(tmp_path):
+    rng = np.random.default_rng(1)
+    rows = [record(f"r{i}", "run-A" if i < 2 else f"run-{i}", ["train", "test", "train"][i],
+                   "Normal", 1797.0, 500.0, synthetic_signal("Normal", 1797, FS, 4096, rng))
+            for i in range(3)]
+    bad = write_dataset(tmp_path / "leaky", rows)
+    with pytest.raises(LeakageError, match="run-A"):
+        load_records(bad)
+    with pytest.raises(LeakageError):
+        assert_no_run_leakage(read_dataset(bad))  # on the raw pyarrow table too
+    assert cli.main(["train", "--data", str(bad), "--model", "envelope", "--out",
+                     str(tmp_path / "run")]) == 2
+
+
+def test_no_run_in_two_splits(synth):
+    recs = load_records(synth)
+    assert_no_run_leakage(recs.meta)  # the reader's assertion holds on a good dataset
+    assert (recs.meta.groupby("run_id")["split"].nunique() == 1).all()
+
+
+def test_resampling_is_reported(tmp_path):
+    rng = np.random.default_rng(2)
+    rows = [record("a", "ra", "test", "Normal", 1797.0, 500.0,
+                   synthetic_signal("Normal", 1797, 48000, 16384, rng), fs=48000.0),
+            record("b", "rb", "test", "OR007@6", 1797.0, 500.0,
+                   synthetic_signal("OR007@6", 1797, FS, 4096, rng))]
+    ds = write_dataset(tmp_path / "mixed", rows)
+    recs = load_records(ds, fs_hz=FS)
+    assert recs.resampled == {48000.0: 1}
+    assert [s.size for s in recs.signals] == [4096, 4096]
+    assert "48000 Hz" in recs.metadata()["resampled_note"]
+
+
+# ---------------------------------------------------------------------------------------------
+# metrics
+# ---------------------------------------------------------------------------------------------
+def test_metric_definitions():
+    m = classification_metrics(["a", "a", "b", "c"], ["a", "b", "b", "b"], ["a", "b", "c"],
+                               fault_type=["ball", "normal", "ball", "ball"],
+                               strikes_inner=[0, 0, 3, -1], strikes_outer=[0, 0, 1, -1])
+    assert m["accuracy"] == 0.5
+    assert m["confusion_matrix"] == [[1, 1, 0], [0, 1, 0], [0, 1, 0]]
+    assert m["per_class_recall"] == {"a": 0.5, "b": 1.0, "c": 0.0}
+    # F1: a = 2/3, b = 2·1/(2+2+0) = 0.5, c = 0
+    assert m["macro_f1"] == pytest.approx((2 / 3 + 0.5 + 0.0) / 3)
+    # record 0 is a never-striking ball record: excluded from accuracy_struck
+    assert m["accuracy_struck"] == pytest.approx(1 / 3)
+    assert m["accuracy_non_striking_ball"] == 1.0 and m["n_non_striking_ball"] == 1
+    assert m["accuracy_striking_ball"] == 1.0  # record 2; record 3 (unknown) is neither
+    votes = majority_vote(np.array([0, 0, 0, 1, 1]), np.array([1, 1, 0, 0, 1]),
+                          np.array([[.4, .6], [.4, .6], [.9, .1], [.8, .2], [.3, .7]]), 3)
+    assert votes.tolist() == [1, 0, -1]  # record 1: a 1-1 tie won by probability mass
+
+
+# ---------------------------------------------------------------------------------------------
+# models end to end
+# ---------------------------------------------------------------------------------------------
+REQUIRED = ("accuracy", "macro_f1", "per_class_recall", "confusion_matrix", "labels",
+            "accuracy_struck", "accuracy_non_striking_ball", "n_per_class")
+
+
+def test_train_writes_model_metrics_and_png(trained):
+    for kind, run in trained.items():
+        m = json.loads((run / "metrics.json").read_text())
+        for key in REQUIRED:
+            assert key in m, (kind, key)
+        assert m["headline"] == "per_record" and "per_window" in m
+        assert (run / "model.pt").is_file() and (run / "confusion.png").stat().st_size > 1000
+        assert m["labels"] == ["Normal", "IR007", "OR007@6", "B007"]
+        assert m["n"] == len(LABELS) * len(OPS) * 2
+        assert m["n_non_striking_ball"] == len(OPS)  # run 7 of each operating point
+
+
+def test_envelope_model_is_accurate_on_struck_records(trained):
+    m = json.loads((trained["envelope"] / "metrics.json").read_text())
+    assert m["accuracy_struck"] >= 0.95, m["confusion_matrix"]
+    assert m["per_window"]["accuracy_struck"] >= 0.9
+
+
+def test_wdcnn_learns_something(trained):
+    m = json.loads((trained["wdcnn"] / "metrics.json").read_text())
+    # a small CNN on 80 training records overfits; it must still beat chance (0.25) clearly
+    assert m["accuracy_struck"] > 0.4, m["confusion_matrix"]
+
+
+def test_same_seed_same_metrics(synth, trained, tmp_path):
+    for kind, extra in TRAIN_ARGS.items():
+        out = tmp_path / kind
+        assert cli.main(["train", "--data", str(synth), "--model", kind, "--out", str(out),
+                         "--seed", "3", "--quiet", *extra]) == 0
+        a = json.loads((trained[kind] / "metrics.json").read_text())
+        b = json.loads((out / "metrics.json").read_text())
+        for key in ("accuracy", "macro_f1", "confusion_matrix", "per_window", "predictions"):
+            assert a[key] == b[key], (kind, key)
+
+
+def test_evaluate_on_another_dataset(trained, tmp_path, capsys):
+    rng = np.random.default_rng(9)
+    rows = [record(f"e{i}", f"e{i}", "train", lab, 1760.0, 800.0,
+                   synthetic_signal(lab, 1760.0, FS, RECORD_SAMPLES, rng))
+            for i, lab in enumerate(LABELS * 3)]
+    ds = write_dataset(tmp_path / "other", rows)
+    out = tmp_path / "eval"
+    assert cli.main(["evaluate", "--model", str(trained["envelope"]), "--data", str(ds),
+                     "--label-map", "label", "--out", str(out)]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    m = json.loads((out / "metrics.json").read_text())
+    assert printed["accuracy"] == m["accuracy"] and m["label_map"] == "label"
+    assert m["accuracy"] >= 0.9 and m["resampled"] == ""
+    assert (out / "confusion.png").is_file()
+
+
+def test_bad_input_is_one_line_exit_2(tmp_path, trained, capsys):
+    cases = [["train", "--data", str(tmp_path / "nope"), "--model", "envelope", "--out",
+              str(tmp_path / "r")],
+             ["train", "--data", str(tmp_path), "--model", "forest", "--out", str(tmp_path)],
+             ["evaluate", "--model", str(tmp_path / "none"), "--data", str(tmp_path)],
+             ["frobnicate"]]
+    for argv in cases:
+        capsys.readouterr()
+        assert cli.main(argv) == 2, argv
+        err = capsys.readouterr().err
+        assert len(err.strip().splitlines()) == 1 and err.startswith("error: "), (argv, err)
+
+
+# ---------------------------------------------------------------------------------------------
+# real-data format: CWRU .mat files through the importer
+# ---------------------------------------------------------------------------------------------
+#: file number -> (label, fs_hz, rpm); 97 is the 48 kHz Normal baseline
+CWRU_FILES = {97: ("Normal", 48000.0, 1796.0), 105: ("IR007", 12000.0, 1797.0),
+              118: ("B007", 12000.0, 1796.0), 130: ("OR007@6", 12000.0, 1797.0),
+              169: ("IR014", 12000.0, 1797.0), 185: ("B014", 12000.0, 1797.0)}
+
+
+def test_cwru_import_and_evaluate(trained, tmp_path, capsys):
+    src = tmp_path / "CWRU_raw"
+    src.mkdir()
+    rng = np.random.default_rng(5)
+    seconds = 5 * 2048 / FS
+    for num, (label, fs, rpm) in CWRU_FILES.items():
+        sig = synthetic_signal(label, rpm, fs, int(seconds * fs), rng).astype(np.float64)
+        scipy.io.savemat(src / f"{num}.mat", {f"X{num:03d}_DE_time": sig.reshape(-1, 1),
+                                              f"X{num:03d}RPM": np.array([[rpm]])})
+    ds = tmp_path / "cwru"
+    assert import_cwru.main(["--src", str(src), "--out", str(ds), "--quiet"]) == 0
+    capsys.readouterr()
+    out = tmp_path / "cwru_eval"
+    assert cli.main(["evaluate", "--model", str(trained["envelope"]), "--data", str(ds),
+                     "--label-map", "fault_type", "--channels", "DE", "--out", str(out)]) == 0
+    captured = capsys.readouterr()
+    assert "48000 Hz" in captured.err  # the resampling is said
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["data"]["resampled"] == {"48000": 1} and m["data"]["fs_hz"] == 12000.0
+    assert "resample_poly" in m["resampled"]
+    assert m["labels"] == ["normal", "inner", "outer", "ball"]
+    assert m["n"] == len(CWRU_FILES) and m["n_per_class"]["normal"] == 1
+    # CWRU strikes are unknown (-1): no record is excluded
+    assert m["n_struck"] == len(CWRU_FILES) and m["accuracy_non_striking_ball"] is None
+    assert m["accuracy"] >= 5 / 6, m["predictions"]
+    # the resampled 48 kHz Normal file is recognised as normal
+    assert {p["record_id"]: p["predicted"] for p in m["predictions"]}["cwru-97-DE"] == "normal"
+    # full labels: IR014 and B014 were never seen by the model
+    assert cli.main(["evaluate", "--model", str(trained["wdcnn"]), "--data", str(ds),
+                     "--label-map", "label"]) == 0
+    m2 = json.loads(capsys.readouterr().out)
+    assert set(m2["unseen_labels"]) == {"IR014", "B014"}
+
+
+# ---------------------------------------------------------------------------------------------
+# benchmark
+# ---------------------------------------------------------------------------------------------
+def test_benchmark_writes_table(synth, tmp_path):
+    out = tmp_path / "bench"
+    assert cli.main(["benchmark", "--data", str(synth), "--out", str(out), "--epochs", "3",
+                     "--models", "envelope,wdcnn", "--quiet"]) == 0
+    md = (out / "benchmark.md").read_text()
+    assert "| task | model | accuracy |" in md
+    for task in ("in_domain", "cross_load"):
+        assert f"| {task} | envelope |" in md and f"| {task} | wdcnn |" in md
+    assert "test on 1730 rpm / 2000 N" in md
+    res = json.loads((out / "benchmark.json").read_text())
+    assert len(res["operating_points"]) == 4
+    folds = res["tasks"]["cross_load"]["envelope"]["folds"]
+    assert len(folds) == 4 and all(f["n"] == len(LABELS) * RUNS_PER_CELL
+                                   for f in folds.values())
+    ball = res["tasks"]["ball_detectability"]["envelope"]
+    assert ball["n_non_striking_ball"] == len(OPS) and ball["n_striking_ball"] == len(OPS)
+    assert (out / "confusion_in_domain_envelope.png").is_file()
