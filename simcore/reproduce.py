@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from simcore.bearing import load_bearing
-from simcore.envelope import best_band_hz, envelope_spectrum, peak_near
+from simcore.envelope import best_band_hz, envelope_spectrum, line_to_median_ratio, peak_near
 from simcore.errors import InputError
 from simcore.model import BallDefect, OperatingPoint, pit_direction_at_contact
 from simcore.quasistatic import solve_quasistatic
@@ -188,6 +188,11 @@ def condition_results(runs: ConditionRuns) -> dict:
         "two_bdf_envelope_peak_hz": _with_paper(
             two_bdf_hz, paper_spectra.get("two_bdf_envelope_peak_hz")),
         "cage_frequency_hz": _with_paper(cage_line_hz, paper_spectra.get("cage_frequency_hz")),
+        # f_c sidebands of the BDF line: peak over local median at BDF - f_c and BDF + f_c.
+        "bdf_sideband_ratios": [
+            float(line_to_median_ratio(f, a, bdf_hz - cage_hz, 0.02)),
+            float(line_to_median_ratio(f, a, bdf_hz + cage_hz, 0.02))],
+        "bdf_line_ratio": float(line_to_median_ratio(f, a, bdf_hz, 0.01)),
         "bdf_envelope_amplitude": float(bdf_amp),
         "two_bdf_envelope_amplitude": float(two_bdf_amp),
         "cage_line_amplitude": float(cage_amp),

@@ -68,3 +68,40 @@ def test_condition3(results):
     assert 0.2 * inner["spin_periods"] < inner["value"] < 0.8 * inner["spin_periods"]
     assert cond["other_position_strikes_inner"]["value"] == 0
     assert cond["other_position_strikes_outer"]["value"] == 0
+
+
+@pytest.fixture(scope="module")
+def results_2_4(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce24")
+    assert main(["reproduce", "--conditions", "2,4", "--out", str(out)]) == 0
+    return json.loads((out / "results.json").read_text())
+
+
+def test_condition4_spectrum(results_2_4):
+    sp = results_2_4["conditions"]["4"]["spectra"]
+    assert sp["bdf_envelope_peak_hz"]["value"] == pytest.approx(229.5, rel=0.015)
+    # f_c sidebands around BDF stand above the local median (white-noise bound 4, see the
+    # envelope tests).
+    assert max(sp["bdf_sideband_ratios"]) > 4.0
+
+
+def test_condition4_strikes_irregularly(results_2_4):
+    """Strikes come in bursts where the pit's track crosses the inner contact, not once per
+    spin period."""
+    inner = results_2_4["conditions"]["4"]["strikes_inner"]
+    assert 0 < inner["value"] < 0.8 * inner["spin_periods"]
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "condition 4: the pit placed at the inner contact never meets the outer race here (its "
+    "track passes the outer contact 20-35 deg away); the paper has irregular strikes on both"))
+def test_condition4_strikes_both_races(results_2_4):
+    assert results_2_4["conditions"]["4"]["strikes_outer"]["value"] > 0
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "condition 2 with condition 1's ball-fixed placement strikes both races once per spin "
+    "here; the paper has none. Same track geometry as condition 1 (tracks 1.7 deg apart)"))
+def test_condition2_no_strikes(results_2_4):
+    cond = results_2_4["conditions"]["2"]
+    assert cond["strikes_inner"]["value"] == cond["strikes_outer"]["value"] == 0
