@@ -1019,6 +1019,79 @@ def guide_contact(cage_pos, cage_vel, cage_omega, land_pos, land_vel, land_spin,
 
 
 # ---------------------------------------------------------------------------------------------
+# Shared pieces of the right-hand side, the observer and the post-step hook
+# ---------------------------------------------------------------------------------------------
+@njit(cache=True, error_model="numpy")
+def housing_state(y, work):
+    """Outer-ring centre (0, y_h, z_h) and its velocity, as views into the work array."""
+    housing_pos = work[W_HOUSING_POS:W_HOUSING_POS + 3]
+    housing_vel = work[W_HOUSING_VEL:W_HOUSING_VEL + 3]
+    housing_pos[0] = 0.0
+    housing_pos[1] = y[S_HOUSING_POS]
+    housing_pos[2] = y[S_HOUSING_POS + 1]
+    housing_vel[0] = 0.0
+    housing_vel[1] = y[S_HOUSING_VEL]
+    housing_vel[2] = y[S_HOUSING_VEL + 1]
+    return housing_pos, housing_vel
+
+
+@njit(cache=True, error_model="numpy")
+def cage_rotation(y, work):
+    """The cage's rotation matrix (body -> inertial) from its quaternion, normalised first
+    (within a step the state's quaternion drifts off unit), as a view into the work array."""
+    cage_q = y[S_CAGE_QUAT:S_CAGE_QUAT + 4]
+    cage_r = work[W_CAGE_R:W_CAGE_R + 9].reshape((3, 3))
+    q_unit = work[W_CAGE_QUAT_UNIT:W_CAGE_QUAT_UNIT + 4]
+    qn = math.sqrt(cage_q[0] ** 2 + cage_q[1] ** 2 + cage_q[2] ** 2 + cage_q[3] ** 2)
+    for i in range(4):
+        q_unit[i] = cage_q[i] / qn
+    quat_to_matrix(q_unit, cage_r)
+    return cage_r
+
+
+@njit(cache=True, error_model="numpy")
+def strip_rule(p):
+    """The traction strips' abscissae and load shares stored in the parameter vector."""
+    z = int(p[P_BALLS])
+    n_strips = int(p[P_STRIPS])
+    base = N_SCALAR_PARAMS + 3 * z
+    return p[base:base + n_strips], p[base + n_strips:base + 2 * n_strips]
+
+
+@njit(cache=True, error_model="numpy")
+def ball_pit(p, j):
+    """The pit parameters ball j sees: the pit if it carries it, else inactive zeros."""
+    if j == int(p[P_PIT_BALL]):
+        return p[P_PIT:P_PIT + PIT_SIZE]
+    return p[P_NO_PIT:P_NO_PIT + PIT_SIZE]
+
+
+@njit(cache=True, error_model="numpy")
+def ball_race_contact(p, y, j, race, race_pos, race_vel, nodes, weights, diagnostics, force,
+                      moment, diag, spall, spall_azimuth):
+    """:func:`race_contact` of ball j with the inner or outer race, arguments from p and y."""
+    o = S_BALLS + BALL_STRIDE * j
+    law_c = p[P_TRACTION_C0:P_TRACTION_C0 + 2]
+    if race == RACE_INNER:
+        return race_contact(y[o + B_POS:o + B_POS + 3], y[o + B_VEL:o + B_VEL + 3],
+                            y[o + B_OMEGA:o + B_OMEGA + 3], race_pos, race_vel,
+                            p[P_SHAFT_SPEED], p[P_INNER_GROOVE_AXIAL], p[P_INNER_GROOVE_RADIUS],
+                            p[P_INNER_GROOVE_FACTOR], p[P_BALL_DIAMETER], p[P_PITCH_DIAMETER],
+                            RACE_INNER, p[P_INNER_STIFFNESS], p[P_RACE_DAMPING],
+                            p[P_INNER_COMPLIANCE], nodes, weights, int(p[P_TRACTION_LAW]),
+                            law_c, diagnostics, force, moment, diag,
+                            y[o + B_QUAT:o + B_QUAT + 4], ball_pit(p, j), spall, spall_azimuth)
+    return race_contact(y[o + B_POS:o + B_POS + 3], y[o + B_VEL:o + B_VEL + 3],
+                        y[o + B_OMEGA:o + B_OMEGA + 3], race_pos, race_vel, 0.0,
+                        p[P_OUTER_GROOVE_AXIAL], p[P_OUTER_GROOVE_RADIUS],
+                        p[P_OUTER_GROOVE_FACTOR], p[P_BALL_DIAMETER], p[P_PITCH_DIAMETER],
+                        RACE_OUTER, p[P_OUTER_STIFFNESS], p[P_RACE_DAMPING],
+                        p[P_OUTER_COMPLIANCE], nodes, weights, int(p[P_TRACTION_LAW]), law_c,
+                        diagnostics, force, moment, diag, y[o + B_QUAT:o + B_QUAT + 4],
+                        ball_pit(p, j), spall, spall_azimuth)
+
+
+# ---------------------------------------------------------------------------------------------
 # Right-hand side of the bearing model
 # ---------------------------------------------------------------------------------------------
 @njit(cache=True, error_model="numpy")
@@ -1033,16 +1106,11 @@ def bearing_rhs(t, y, p, work, dydt):
     anti-alias filter states. See the S_*, P_*, W_* layout constants.
     """
     z = int(p[P_BALLS])
-    d = p[P_BALL_DIAMETER]
-    dm = p[P_PITCH_DIAMETER]
-    half = 0.5 * d
+    half = 0.5 * p[P_BALL_DIAMETER]
     m_ball = p[P_BALL_MASS]
     j_ball = p[P_BALL_INERTIA]
     omega_i = p[P_SHAFT_SPEED]
-    n_strips = int(p[P_STRIPS])
-    strip_base = N_SCALAR_PARAMS + 3 * z
-    nodes = p[strip_base:strip_base + n_strips]
-    weights = p[strip_base + n_strips:strip_base + 2 * n_strips]
+    nodes, weights = strip_rule(p)
     law = int(p[P_TRACTION_LAW])
     law_c = p[P_TRACTION_C0:P_TRACTION_C0 + 2]
     for i in range(dydt.shape[0]):
@@ -1050,24 +1118,12 @@ def bearing_rhs(t, y, p, work, dydt):
 
     ring_pos = y[S_RING_POS:S_RING_POS + 3]
     ring_vel = y[S_RING_VEL:S_RING_VEL + 3]
-    housing_pos = work[W_HOUSING_POS:W_HOUSING_POS + 3]
-    housing_vel = work[W_HOUSING_VEL:W_HOUSING_VEL + 3]
-    housing_pos[0] = 0.0
-    housing_pos[1] = y[S_HOUSING_POS]
-    housing_pos[2] = y[S_HOUSING_POS + 1]
-    housing_vel[0] = 0.0
-    housing_vel[1] = y[S_HOUSING_VEL]
-    housing_vel[2] = y[S_HOUSING_VEL + 1]
+    housing_pos, housing_vel = housing_state(y, work)
     cage_pos = y[S_CAGE_POS:S_CAGE_POS + 3]
     cage_vel = y[S_CAGE_VEL:S_CAGE_VEL + 3]
     cage_q = y[S_CAGE_QUAT:S_CAGE_QUAT + 4]
     cage_wb = y[S_CAGE_OMEGA:S_CAGE_OMEGA + 3]
-    cage_r = work[W_CAGE_R:W_CAGE_R + 9].reshape((3, 3))
-    q_unit = work[W_CAGE_QUAT_UNIT:W_CAGE_QUAT_UNIT + 4]
-    qn = math.sqrt(cage_q[0] ** 2 + cage_q[1] ** 2 + cage_q[2] ** 2 + cage_q[3] ** 2)
-    for i in range(4):
-        q_unit[i] = cage_q[i] / qn  # within a step the state's quaternion drifts off unit
-    quat_to_matrix(q_unit, cage_r)
+    cage_r = cage_rotation(y, work)
     cage_w = work[W_CAGE_OMEGA:W_CAGE_OMEGA + 3]
     for i in range(3):
         cage_w[i] = (cage_r[i, 0] * cage_wb[0] + cage_r[i, 1] * cage_wb[1]
@@ -1090,7 +1146,6 @@ def bearing_rhs(t, y, p, work, dydt):
     cage_m1 = 0.0
     cage_m2 = 0.0
     cage_moment = work[W_POCKET_MOMENT:W_POCKET_MOMENT + 3]
-    pit_ball = int(p[P_PIT_BALL])
     spall = p[P_SPALL:P_SPALL + SPALL_SIZE]
     spall_azimuth = spall_current_azimuth(y, spall)
     for j in range(z):
@@ -1099,18 +1154,20 @@ def bearing_rhs(t, y, p, work, dydt):
         bv = y[o + B_VEL:o + B_VEL + 3]
         bq = y[o + B_QUAT:o + B_QUAT + 4]
         bw = y[o + B_OMEGA:o + B_OMEGA + 3]
-        pit = p[P_PIT:P_PIT + PIT_SIZE] if j == pit_ball else p[P_NO_PIT:P_NO_PIT + PIT_SIZE]
         fb0 = 0.0
         fb1 = 0.0
         fb2 = 0.0
         mb0 = 0.0
         mb1 = 0.0
         mb2 = 0.0
-        if race_contact(bp, bv, bw, ring_pos, ring_vel, omega_i, p[P_INNER_GROOVE_AXIAL],
-                        p[P_INNER_GROOVE_RADIUS], p[P_INNER_GROOVE_FACTOR], d, dm, RACE_INNER,
-                        p[P_INNER_STIFFNESS], p[P_RACE_DAMPING], p[P_INNER_COMPLIANCE],
-                        nodes, weights, law, law_c, False, force, moment, diag_i, bq, pit,
-                        spall, spall_azimuth):
+        # Direct calls here, not ball_race_contact: the wrapper costs 40% in this hot loop.
+        pit = ball_pit(p, j)
+        if race_contact(bp, bv, bw, ring_pos, ring_vel, p[P_SHAFT_SPEED],
+                        p[P_INNER_GROOVE_AXIAL], p[P_INNER_GROOVE_RADIUS],
+                        p[P_INNER_GROOVE_FACTOR], p[P_BALL_DIAMETER], p[P_PITCH_DIAMETER],
+                        RACE_INNER, p[P_INNER_STIFFNESS], p[P_RACE_DAMPING],
+                        p[P_INNER_COMPLIANCE], nodes, weights, law, law_c, False, force,
+                        moment, diag_i, bq, pit, spall, spall_azimuth):
             fb0 += force[0]
             fb1 += force[1]
             fb2 += force[2]
@@ -1121,10 +1178,10 @@ def bearing_rhs(t, y, p, work, dydt):
             ring_f1 -= force[1]
             ring_f2 -= force[2]
         if race_contact(bp, bv, bw, housing_pos, housing_vel, 0.0, p[P_OUTER_GROOVE_AXIAL],
-                        p[P_OUTER_GROOVE_RADIUS], p[P_OUTER_GROOVE_FACTOR], d, dm, RACE_OUTER,
-                        p[P_OUTER_STIFFNESS], p[P_RACE_DAMPING], p[P_OUTER_COMPLIANCE],
-                        nodes, weights, law, law_c, False, force, moment, diag_o, bq, pit,
-                        spall, spall_azimuth):
+                        p[P_OUTER_GROOVE_RADIUS], p[P_OUTER_GROOVE_FACTOR], p[P_BALL_DIAMETER],
+                        p[P_PITCH_DIAMETER], RACE_OUTER, p[P_OUTER_STIFFNESS],
+                        p[P_RACE_DAMPING], p[P_OUTER_COMPLIANCE], nodes, weights, law, law_c,
+                        False, force, moment, diag_o, bq, pit, spall, spall_azimuth):
             fb0 += force[0]
             fb1 += force[1]
             fb2 += force[2]
@@ -1271,24 +1328,14 @@ def bearing_post_step(t, y, p, work):
     if pit_ball < 0 and spall_race < 0:
         return
     z = int(p[P_BALLS])
-    d = p[P_BALL_DIAMETER]
-    dm = p[P_PITCH_DIAMETER]
     force = work[W_FORCE:W_FORCE + 3]
     moment = work[W_MOMENT:W_MOMENT + 3]
     diag = work[W_DIAG_INNER:W_DIAG_INNER + CONTACT_DIAG_SIZE]
-    nodes = p[0:0]  # traction is not needed for the log
-    law_c = p[P_TRACTION_C0:P_TRACTION_C0 + 2]
+    no_strips = p[0:0]  # traction is not needed for the log
     spall_azimuth = spall_current_azimuth(y, spall)
     ring_pos = y[S_RING_POS:S_RING_POS + 3]
     ring_vel = y[S_RING_VEL:S_RING_VEL + 3]
-    housing_pos = work[W_HOUSING_POS:W_HOUSING_POS + 3]
-    housing_vel = work[W_HOUSING_VEL:W_HOUSING_VEL + 3]
-    housing_pos[0] = 0.0
-    housing_pos[1] = y[S_HOUSING_POS]
-    housing_pos[2] = y[S_HOUSING_POS + 1]
-    housing_vel[0] = 0.0
-    housing_vel[1] = y[S_HOUSING_VEL]
-    housing_vel[2] = y[S_HOUSING_VEL + 1]
+    housing_pos, housing_vel = housing_state(y, work)
     for race in (RACE_INNER, RACE_OUTER):
         active = False
         load = 0.0
@@ -1302,22 +1349,12 @@ def bearing_post_step(t, y, p, work):
             first = 0
             last = 0
         for j in range(first, last):
-            o = S_BALLS + BALL_STRIDE * j
-            pit = p[P_PIT:P_PIT + PIT_SIZE] if j == pit_ball else p[P_NO_PIT:P_NO_PIT + PIT_SIZE]
             if race == RACE_INNER:
-                race_contact(y[o:o + 3], y[o + 3:o + 6], y[o + 10:o + 13], ring_pos, ring_vel,
-                             p[P_SHAFT_SPEED], p[P_INNER_GROOVE_AXIAL], p[P_INNER_GROOVE_RADIUS],
-                             p[P_INNER_GROOVE_FACTOR], d, dm, RACE_INNER, p[P_INNER_STIFFNESS],
-                             p[P_RACE_DAMPING], p[P_INNER_COMPLIANCE], nodes, nodes,
-                             int(p[P_TRACTION_LAW]), law_c, False, force, moment, diag,
-                             y[o + 6:o + 10], pit, spall, spall_azimuth)
+                ball_race_contact(p, y, j, RACE_INNER, ring_pos, ring_vel, no_strips, no_strips,
+                                  False, force, moment, diag, spall, spall_azimuth)
             else:
-                race_contact(y[o:o + 3], y[o + 3:o + 6], y[o + 10:o + 13], housing_pos,
-                             housing_vel, 0.0, p[P_OUTER_GROOVE_AXIAL], p[P_OUTER_GROOVE_RADIUS],
-                             p[P_OUTER_GROOVE_FACTOR], d, dm, RACE_OUTER, p[P_OUTER_STIFFNESS],
-                             p[P_RACE_DAMPING], p[P_OUTER_COMPLIANCE], nodes, nodes,
-                             int(p[P_TRACTION_LAW]), law_c, False, force, moment, diag,
-                             y[o + 6:o + 10], pit, spall, spall_azimuth)
+                ball_race_contact(p, y, j, RACE_OUTER, housing_pos, housing_vel, no_strips,
+                                  no_strips, False, force, moment, diag, spall, spall_azimuth)
             if diag[20] > 0.0 and diag[21] > 0.0:
                 active = True
                 load = max(load, diag[1])
@@ -1399,25 +1436,11 @@ def observe_size(balls: int) -> int:
 def bearing_observe(t, y, p, work, out):
     """Write the observed quantities of state y into one output row (see the O_* layout)."""
     z = int(p[P_BALLS])
-    d = p[P_BALL_DIAMETER]
-    dm = p[P_PITCH_DIAMETER]
-    omega_i = p[P_SHAFT_SPEED]
-    n_strips = int(p[P_STRIPS])
-    strip_base = N_SCALAR_PARAMS + 3 * z
-    nodes = p[strip_base:strip_base + n_strips]
-    weights = p[strip_base + n_strips:strip_base + 2 * n_strips]
-    law = int(p[P_TRACTION_LAW])
-    law_c = p[P_TRACTION_C0:P_TRACTION_C0 + 2]
+    nodes, weights = strip_rule(p)
     sections = FILTER_ORDER // 2
     for ch in range(N_CHANNELS):
         out[O_CHANNELS + ch] = y[S_FILTER + FILTER_ORDER * ch + 2 * (sections - 1)]
-    q = y[S_CAGE_QUAT:S_CAGE_QUAT + 4]
-    cage_r = work[W_CAGE_R:W_CAGE_R + 9].reshape((3, 3))
-    q_unit = work[W_CAGE_QUAT_UNIT:W_CAGE_QUAT_UNIT + 4]
-    qn = math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
-    for i in range(4):
-        q_unit[i] = q[i] / qn
-    quat_to_matrix(q_unit, cage_r)
+    cage_r = cage_rotation(y, work)
     wb = y[S_CAGE_OMEGA:S_CAGE_OMEGA + 3]
     out[O_CAGE_SPEED] = cage_r[0, 0] * wb[0] + cage_r[0, 1] * wb[1] + cage_r[0, 2] * wb[2]
     # Rotation about x: where the cage's body y axis points in the inertial y-z plane.
@@ -1427,19 +1450,11 @@ def bearing_observe(t, y, p, work, out):
         out[O_RING_POS + i] = y[S_RING_POS + i]
     ring_pos = y[S_RING_POS:S_RING_POS + 3]
     ring_vel = y[S_RING_VEL:S_RING_VEL + 3]
-    housing_pos = work[W_HOUSING_POS:W_HOUSING_POS + 3]
-    housing_vel = work[W_HOUSING_VEL:W_HOUSING_VEL + 3]
-    housing_pos[0] = 0.0
-    housing_pos[1] = y[S_HOUSING_POS]
-    housing_pos[2] = y[S_HOUSING_POS + 1]
-    housing_vel[0] = 0.0
-    housing_vel[1] = y[S_HOUSING_VEL]
-    housing_vel[2] = y[S_HOUSING_VEL + 1]
+    housing_pos, housing_vel = housing_state(y, work)
     force = work[W_FORCE:W_FORCE + 3]
     moment = work[W_MOMENT:W_MOMENT + 3]
     diag_i = work[W_DIAG_INNER:W_DIAG_INNER + CONTACT_DIAG_SIZE]
     diag_o = work[W_DIAG_OUTER:W_DIAG_OUTER + CONTACT_DIAG_SIZE]
-    pit_ball = int(p[P_PIT_BALL])
     spall = p[P_SPALL:P_SPALL + SPALL_SIZE]
     spall_azimuth = spall_current_azimuth(y, spall)
     for j in range(z):
@@ -1448,18 +1463,10 @@ def bearing_observe(t, y, p, work, out):
         bp = y[o + B_POS:o + B_POS + 3]
         bv = y[o + B_VEL:o + B_VEL + 3]
         bw = y[o + B_OMEGA:o + B_OMEGA + 3]
-        bq = y[o + B_QUAT:o + B_QUAT + 4]
-        pit = p[P_PIT:P_PIT + PIT_SIZE] if j == pit_ball else p[P_NO_PIT:P_NO_PIT + PIT_SIZE]
-        race_contact(bp, bv, bw, ring_pos, ring_vel, omega_i, p[P_INNER_GROOVE_AXIAL],
-                     p[P_INNER_GROOVE_RADIUS], p[P_INNER_GROOVE_FACTOR], d, dm, RACE_INNER,
-                     p[P_INNER_STIFFNESS], p[P_RACE_DAMPING], p[P_INNER_COMPLIANCE], nodes,
-                     weights, law, law_c, True, force, moment, diag_i, bq, pit, spall,
-                     spall_azimuth)
-        race_contact(bp, bv, bw, housing_pos, housing_vel, 0.0, p[P_OUTER_GROOVE_AXIAL],
-                     p[P_OUTER_GROOVE_RADIUS], p[P_OUTER_GROOVE_FACTOR], d, dm, RACE_OUTER,
-                     p[P_OUTER_STIFFNESS], p[P_RACE_DAMPING], p[P_OUTER_COMPLIANCE], nodes,
-                     weights, law, law_c, True, force, moment, diag_o, bq, pit, spall,
-                     spall_azimuth)
+        ball_race_contact(p, y, j, RACE_INNER, ring_pos, ring_vel, nodes, weights, True, force,
+                          moment, diag_i, spall, spall_azimuth)
+        ball_race_contact(p, y, j, RACE_OUTER, housing_pos, housing_vel, nodes, weights, True,
+                          force, moment, diag_o, spall, spall_azimuth)
         out[ob + OB_LOAD_INNER] = diag_i[1]
         out[ob + OB_LOAD_OUTER] = diag_o[1]
         out[ob + OB_ALPHA_INNER] = diag_i[2]
