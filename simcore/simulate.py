@@ -96,6 +96,10 @@ class SimulationResult:
         race, peak load, peak time); a contact still open at the end is closed there.
     events_lost : int
         Defect contacts that did not fit in the log (0 unless the log was too small).
+    settle_s : float
+        Settling time [s].
+    final_state : ndarray
+        State vector at the last accepted step (layout ``simcore.kernels.S_*``).
     params : ndarray
         The parameter vector used.
     """
@@ -115,6 +119,7 @@ class SimulationResult:
     events: np.ndarray
     events_lost: int
     settle_s: float
+    final_state: np.ndarray = field(repr=False)
     params: np.ndarray = field(repr=False)
 
     def ball(self, index: int, name: str) -> np.ndarray:
@@ -228,7 +233,8 @@ def simulate(bearing: Bearing, operating: OperatingPoint, *, duration_s: float,
         observed=res.out[:n_samples], balls=bearing.geometry.balls, steps=res.n_steps,
         rejected=res.n_rejected, rhs_evals=res.n_rhs, wall_s=wall, simulated_s=float(res.t),
         compile_s=compile_s, quasistatic=qs, events=events,
-        events_lost=int(work[K.W_EVENT_OVERFLOW]), settle_s=settle_s, params=params)
+        events_lost=int(work[K.W_EVENT_OVERFLOW]), settle_s=settle_s, final_state=res.y,
+        params=params)
 
 
 def _unwrapped_rate_hz(time_s: np.ndarray, angle_rad: np.ndarray) -> float:
