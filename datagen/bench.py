@@ -1,0 +1,98 @@
+"""``python -m datagen.bench [--json]``: throughput of the sweep runner (figures, not a test).
+
+For ``configs/demo.toml`` (all 32 records) and ``configs/cwru_like_12k.toml`` (a subset of its
+plan: the first 2 records of each class, 8 records, 1.2 s simulated each, so that the bench stays
+within a few minutes) it runs :func:`datagen.runner.generate` on 1 and 2 loky workers into a
+temporary directory and reports records/s and the parallel efficiency
+``rate(2) / (2 * rate(1))``.
+
+``records_per_s`` is measured over the simulation phase (first dispatch to last result, shards
+written as they complete) with warm workers: before each timed run a two-record run starts the
+worker pool and lets each worker load numba's kernels, so the figure is the steady-state rate,
+not the one-off start-up. ``wall_s`` is the timed run's end-to-end time (manifest and card
+included). With ``--json`` it prints a list of objects with ``config``, ``workers``,
+``records_per_s`` (and ``records``, ``wall_s``, ``subset``, ``efficiency`` for 2 workers).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+
+from datagen.__main__ import REPO_CONFIGS, numba_cache_dir
+
+WORKERS = (1, 2)
+
+
+def _subset(plan, per_class: int | None):
+    if per_class is None:
+        return list(plan), "all records"
+    seen: dict[str, int] = {}
+    out = []
+    for spec in plan:
+        if seen.get(spec.fault_type, 0) < per_class:
+            seen[spec.fault_type] = seen.get(spec.fault_type, 0) + 1
+            out.append(spec)
+    return out, f"first {per_class} records of each class"
+
+
+def run_bench(cases: Sequence[tuple[str, int | None]] = (("demo", None), ("cwru_like_12k", 2)),
+              workers: Sequence[int] = WORKERS, log=None) -> list[dict]:
+    """The bench figures (see the module docstring)."""
+    numba_cache_dir()
+    from datagen import runner
+    from datagen.config import load_config, make_plan
+
+    results = []
+    for name, per_class in cases:
+        config = load_config(REPO_CONFIGS / f"{name}.toml")
+        plan, subset = _subset(make_plan(config), per_class)
+        rates = {}
+        for n in workers:
+            with tempfile.TemporaryDirectory(prefix="bearingsim-bench-") as tmp:
+                options = runner.RunOptions(workers=n, quiet=True)
+                runner.generate(config, Path(tmp) / "warm", options, plan=plan[:max(2, n)])
+                manifest = runner.generate(config, Path(tmp) / "timed", options, plan=plan)
+            stats = manifest["_run"]
+            rates[n] = stats["records_per_s"]
+            row = {"config": name, "workers": n, "records_per_s": stats["records_per_s"],
+                   "records": len(plan), "subset": subset, "wall_s": stats["wall_s"]}
+            if n > 1 and 1 in rates and rates[1] > 0:
+                row["efficiency"] = rates[n] / (n * rates[1])
+            results.append(row)
+            if log:
+                log(row)
+    return results
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="datagen.bench", description=__doc__.splitlines()[0])
+    parser.add_argument("--json", action="store_true", help="print a JSON list")
+    args = parser.parse_args(argv)
+    if not args.json:
+        print(f"datagen bench on {os.cpu_count()} CPU(s): demo (all 32 records) and "
+              "cwru_like_12k (subset: first 2 records of each class, 8 records); loky "
+              "backend, warm workers", flush=True)
+
+    def log(row):
+        if not args.json:
+            extra = (f", parallel efficiency {row['efficiency']:.0%}"
+                     if "efficiency" in row else "")
+            print(f"{row['config']:>14} ({row['records']} records, {row['subset']}): "
+                  f"{row['workers']} worker(s): {row['records_per_s']:.3f} records/s "
+                  f"(wall {row['wall_s']:.1f} s){extra}", flush=True)
+
+    results = run_bench(log=log)
+    if args.json:
+        json.dump(results, sys.stdout, indent=2)
+        sys.stdout.write("\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

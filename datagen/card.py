@@ -1,0 +1,187 @@
+"""The dataset card: ``README.md`` of a generated dataset.
+
+:func:`write_card` writes a Markdown card from the manifest: what the dataset is (config name,
+description, hash, bearing and its kinematic multipliers, record length, channels, sensor
+path), a class table (records per label and fault type, per split), the shards, the failures
+and how to read it. When matplotlib is installed it also draws ``examples.png``: for each fault
+type present, the first record's waveform and its squared-envelope spectrum
+(:func:`simcore.envelope.envelope_spectrum`, band-passed around the first structural resonance
+or, without one, over 10-40 % of fs) with the fault's characteristic frequencies marked.
+Without matplotlib the figure is skipped silently.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow.parquet as pq
+
+from datagen.config import DatasetConfig
+from datagen.manifest import atomic_write
+from datagen.schema import FAULT_TYPES, SPLITS
+
+CARD_NAME = "README.md"
+FIGURE_NAME = "examples.png"
+#: Kinematic multiplier marked in each fault type's envelope spectrum.
+FAULT_LINE = {"inner": ("bpfi", 1.0, "BPFI"), "outer": ("bpfo", 1.0, "BPFO"),
+              "ball": ("bsf", 2.0, "2xBSF")}
+
+
+def _examples(directory: Path, manifest: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """The first row of each fault type (reading shards in order until all are found)."""
+    found: dict[str, dict[str, Any]] = {}
+    wanted = set(manifest["counts"].get("fault_type", {}))
+    for entry in manifest["shards"]:
+        if wanted <= set(found):
+            break
+        table = pq.read_table(directory / entry["file"],
+                              columns=["record_id", "label", "fault_type", "fs_hz", "speed_rpm",
+                                       "channel", "signal"])
+        for row in table.to_pylist():
+            if row["fault_type"] not in found:
+                found[row["fault_type"]] = row
+    return {ft: found[ft] for ft in FAULT_TYPES if ft in found}
+
+
+def _band(config: DatasetConfig, fs: float) -> tuple[float, float]:
+    if config.sensor.resonances:
+        mode = config.sensor.resonances[0]
+        half = max(6.0 * mode.damping_ratio * mode.frequency_hz, 0.05 * fs)
+        low, high = mode.frequency_hz - half, mode.frequency_hz + half
+    else:
+        low, high = 0.1 * fs, 0.4 * fs
+    return max(low, 0.01 * fs), min(high, 0.45 * fs)
+
+
+def draw_examples(directory: str | os.PathLike, manifest: dict[str, Any],
+                  config: DatasetConfig) -> str | None:
+    """Draw ``examples.png`` into ``directory``; its name, or None (no matplotlib/no rows)."""
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg", force=True)
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return None
+    from simcore.envelope import envelope_spectrum
+
+    directory = Path(directory)
+    examples = _examples(directory, manifest)
+    if not examples:
+        return None
+    multipliers = manifest["kinematic_multipliers"]
+    fig, axes = plt.subplots(len(examples), 2, figsize=(11, 2.4 * len(examples)),
+                             squeeze=False)
+    for (ft, row), (ax_t, ax_f) in zip(examples.items(), axes, strict=True):
+        x = np.asarray(row["signal"], dtype=np.float64)
+        fs = float(row["fs_hz"])
+        t = np.arange(x.size) / fs
+        ax_t.plot(t * 1e3, x, lw=0.5)
+        ax_t.set_title(f"{row['label']} ({row['record_id']}, {row['channel']})", fontsize=9)
+        ax_t.set_xlabel("time [ms]", fontsize=8)
+        try:
+            f, a = envelope_spectrum(x, fs, _band(config, fs))
+        except Exception:  # noqa: BLE001 - a record too short to band-pass: full band
+            f, a = envelope_spectrum(x, fs)
+        shaft = float(row["speed_rpm"]) / 60.0
+        top = 8.0 * max(multipliers.get("bpfi", 5.0), 1.0) * shaft
+        keep = f <= top
+        ax_f.plot(f[keep], a[keep], lw=0.7)
+        if ft in FAULT_LINE:
+            key, factor, name = FAULT_LINE[ft]
+            line = factor * multipliers[key] * shaft
+            for h in range(1, 4):
+                ax_f.axvline(h * line, color="r", lw=0.6, ls="--",
+                             label=name if h == 1 else None)
+            ax_f.legend(fontsize=7, loc="upper right")
+        ax_f.set_title("squared-envelope spectrum", fontsize=9)
+        ax_f.set_xlabel("frequency [Hz]", fontsize=8)
+    fig.tight_layout()
+    path = directory / FIGURE_NAME
+
+    def save(fh):
+        fig.savefig(fh, format="png", dpi=90)
+
+    atomic_write(path, save)
+    plt.close(fig)
+    return FIGURE_NAME
+
+
+def card_text(manifest: dict[str, Any], config: DatasetConfig, figure: str | None) -> str:
+    """The card's Markdown."""
+    counts = manifest["counts"]
+    splits = [s for s in SPLITS if s in counts.get("split", {})]
+    rec = config.record
+    sensor = config.sensor
+    bearing = manifest["bearing"]
+    lines = [f"# {config.name}", "", config.description or "(no description)", "",
+             f"Simulated with bearingsim {manifest['version']} (`python -m datagen`), config "
+             f"hash `{manifest['config_hash'][:12]}`. Every record is an independent simulation "
+             "run of the dynamic bearing model followed by the sensor path; one row per record "
+             "and channel.", "",
+             "## Contents", "",
+             f"- bearing: `{bearing['name']}`, kinematic multipliers (per shaft Hz): " + ", ".join(
+                 f"{k} {v:.4f}" for k, v in manifest["kinematic_multipliers"].items()),
+             f"- records: {counts['records']} rows from {counts['runs']} runs; "
+             f"{rec.duration_s:g} s each at {rec.fs_hz:g} Hz after {rec.settle_s:g} s settling",
+             f"- channels: {', '.join(rec.channels)}",
+             f"- sensor: {len(sensor.resonances)} resonance(s)"
+             + "".join(f" [{r.frequency_hz:g} Hz, zeta {r.damping_ratio:g}, gain {r.gain:g}]"
+                       for r in sensor.resonances)
+             + f", SNR {'none' if sensor.snr_db is None else f'{sensor.snr_db:g} dB'}"
+             + f", shaft 1x {sensor.shaft_1x() or 0}"
+             + f", speed fluctuation {sensor.speed_fluctuation:g}",
+             f"- failures: {manifest['failures']}"
+             + (" (see failures.parquet)" if manifest["failures"] else ""),
+             f"- shards: {len(manifest['shards'])} in `records/`", "",
+             "## Classes", "",
+             "| label | fault type | " + " | ".join(splits) + " | total |",
+             "|---|---|" + "---|" * len(splits) + "---|"]
+    split_label = counts.get("split_label", {})
+    for label, n in counts.get("label", {}).items():
+        ft = _fault_of(label)
+        cells = [str(split_label.get(s, {}).get(label, 0)) for s in splits]
+        lines.append(f"| {label} | {ft} | " + " | ".join(cells) + f" | {n} |")
+    split_ft = counts.get("split_fault_type", {})
+    lines += ["", "| fault type | " + " | ".join(splits) + " | total |",
+              "|---|" + "---|" * len(splits) + "---|"]
+    for ft, n in counts.get("fault_type", {}).items():
+        cells = [str(split_ft.get(s, {}).get(ft, 0)) for s in splits]
+        lines.append(f"| {ft} | " + " | ".join(cells) + f" | {n} |")
+    if figure:
+        lines += ["", "## Examples", "",
+                  f"![waveforms and envelope spectra]({figure})", "",
+                  "First record of each fault type: waveform (left) and squared-envelope "
+                  "spectrum (right), characteristic fault frequencies dashed."]
+    lines += ["", "## Reading", "", "```python",
+              "import pandas as pd",
+              "df = pd.read_parquet('records')          # one row per record and channel",
+              "from datagen.shards import read_dataset  # or: read_dataset('.').to_pandas()",
+              "```", "", "Columns: see `datagen.schema`; provenance in `manifest.json`.", ""]
+    return "\n".join(lines)
+
+
+def _fault_of(label: str) -> str:
+    from datagen.schema import parse_label
+
+    return parse_label(label).fault_type
+
+
+def write_card(directory: str | os.PathLike, manifest: dict[str, Any],
+               config: DatasetConfig) -> Path:
+    """Write ``README.md`` (and ``examples.png`` when matplotlib is installed)."""
+    directory = Path(directory)
+    try:
+        figure = draw_examples(directory, manifest, config)
+    except ImportError:
+        figure = None
+    text = card_text(manifest, config, figure)
+    path = directory / CARD_NAME
+    atomic_write(path, lambda fh: fh.write(text.encode("utf-8")))
+    return path
+
+
+__all__ = ["CARD_NAME", "FIGURE_NAME", "card_text", "draw_examples", "write_card"]

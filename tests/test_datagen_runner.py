@@ -1,0 +1,494 @@
+"""The sweep runner (datagen.runner, python -m datagen) and the sensor path (datagen.sensor)."""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow.parquet as pq
+import pytest
+
+from datagen import __main__ as cli
+from datagen import runner, sensor
+from datagen.config import Resonance, load_config, make_plan
+from datagen.schema import RECORD_COLUMNS
+from datagen.shards import read_dataset, read_failures
+
+ROOT = Path(__file__).resolve().parent.parent
+
+TINY = """
+name = "tiny"
+seed = {seed}
+shard_size = 3
+
+[bearing]
+preset = "cwru_6205_de"
+
+[operating]
+speed_rpm = 1797.0
+radial_load_n = {{ distribution = "uniform", low = 300.0, high = 600.0 }}
+
+[classes]
+normal = 2
+inner = 2
+outer = 2
+ball = 2
+
+[defects]
+diameter_in = [0.007, 0.014, 0.021]
+outer_clock = 6
+
+[record]
+duration_s = 0.05
+settle_s = 0.02
+fs_hz = 12000.0
+channels = {channels}
+
+[sensor]
+resonances = [{{ frequency_hz = 3000.0, damping_ratio = 0.05, gain = 1.0 }}]
+snr_db = 20.0
+shaft_1x_amplitude = {shaft}
+speed_fluctuation = 0.002
+"""
+
+
+def write_config(directory: Path, name: str = "tiny.toml", *, seed: int = 7,
+                 channels: str = '["housing_z_accel"]', shaft: str = "0.1") -> Path:
+    path = directory / name
+    path.write_text(TINY.format(seed=seed, channels=channels, shaft=shaft))
+    return path
+
+
+def signal_hashes(directory: Path) -> dict[str, str]:
+    table = read_dataset(directory)
+    return {rid: hashlib.sha256(np.asarray(sig, dtype=np.float32).tobytes()).hexdigest()
+            for rid, sig in zip(table.column("record_id").to_pylist(),
+                                table.column("signal").to_numpy(zero_copy_only=False),
+                                strict=True)}
+
+
+def same_records(a: Path, b: Path) -> bool:
+    """Equal record tables (load_hp is NaN for simulated data, and NaN != NaN)."""
+    ta, tb = read_dataset(a), read_dataset(b)
+    nan = all(math.isnan(v) for t in (ta, tb) for v in t.column("load_hp").to_pylist())
+    return nan and ta.drop_columns(["load_hp"]).equals(tb.drop_columns(["load_hp"]))
+
+
+def listing(directory: Path) -> list[str]:
+    return sorted(str(p.relative_to(directory)) for p in directory.rglob("*"))
+
+
+def quiet(**kw) -> runner.RunOptions:
+    return runner.RunOptions(quiet=True, **kw)
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory) -> Path:
+    return write_config(tmp_path_factory.mktemp("cfg"))
+
+
+@pytest.fixture(scope="module")
+def reference(tiny, tmp_path_factory) -> Path:
+    """The tiny dataset generated in-process on one worker."""
+    out = tmp_path_factory.mktemp("ref") / "data"
+    runner.generate(load_config(tiny), out, quiet(workers=1))
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# End to end
+# --------------------------------------------------------------------------------------------
+def test_end_to_end(reference, tiny):
+    config = load_config(tiny)
+    assert not runner.work_dir_for(reference).exists()
+    df = pd.read_parquet(reference / "records")
+    table = pq.read_table(reference / "records")
+    assert tuple(df.columns) == RECORD_COLUMNS
+    assert tuple(table.schema.names) == RECORD_COLUMNS
+    manifest = json.loads((reference / "manifest.json").read_text())
+    assert manifest["counts"]["records"] == len(df) == config.n_records
+    assert manifest["counts"]["fault_type"] == {"normal": 2, "inner": 2, "outer": 2, "ball": 2}
+    assert manifest["counts"]["fault_type"] == df["fault_type"].value_counts().to_dict()
+    assert manifest["counts"]["split"] == df["split"].value_counts().to_dict()
+    assert manifest["config_hash"] == config.config_hash
+    assert [s["file"] for s in manifest["shards"]] == [
+        f"records/part-0000{i}-of-00003.parquet" for i in range(3)]
+    assert sum(s["rows"] for s in manifest["shards"]) == len(df)
+    assert manifest["failures"] == 0 and not (reference / "failures.parquet").exists()
+    card = (reference / "README.md").read_text()
+    assert "| Normal | normal |" in card and "tiny" in card
+    assert not any(p.name.startswith(".") for p in reference.rglob("*"))
+    plan = make_plan(config)
+    assert df["record_id"].tolist() == [s.record_id for s in plan]
+    assert (df["source"] == "simulated").all()
+    assert df["seed"].tolist() == [s.seed for s in plan]
+    assert all(len(sig) == 600 for sig in df["signal"])
+    assert all(np.isfinite(sig).all() and np.std(sig) > 0 for sig in df["signal"])
+    normal = df[df.fault_type == "normal"]
+    assert (normal.strikes_inner == 0).all() and (normal.strikes_outer == 0).all()
+    inner = df[df.fault_type == "inner"]
+    assert (inner.strikes_inner > 0).all()
+    outer = df[df.fault_type == "outer"]
+    assert (outer.strikes_outer > 0).all()
+
+
+def test_several_channels_rows_and_ids(tmp_path):
+    cfg = write_config(tmp_path, channels='["housing_z_accel", "housing_y_vel"]',
+                       shaft="{ housing_z_accel = 0.1, housing_y_vel = 0.0 }")
+    config = load_config(cfg)
+    plan = make_plan(config)[:2]
+    out = tmp_path / "two"
+    runner.generate(config, out, quiet(workers=1), plan=plan)
+    df = read_dataset(out).to_pandas()
+    assert df["record_id"].tolist() == [s.channel_record_id(ch) for s in plan
+                                        for ch in s.channels]
+    assert df["run_id"].tolist() == [s.run_id for s in plan for _ in s.channels]
+    assert set(df["channel"]) == {"housing_z_accel", "housing_y_vel"}
+
+
+# --------------------------------------------------------------------------------------------
+# Determinism
+# --------------------------------------------------------------------------------------------
+def test_identical_for_two_workers(reference, tiny, tmp_path):
+    out = tmp_path / "w2"
+    runner.generate(load_config(tiny), out, quiet(workers=2))
+    assert signal_hashes(out) == signal_hashes(reference)
+    assert same_records(out, reference)
+
+
+def test_identical_for_dask_local_cluster(reference, tiny, tmp_path):
+    pytest.importorskip("distributed")
+    out = tmp_path / "dask"
+    runner.generate(load_config(tiny), out, quiet(workers=2, backend="dask"))
+    assert signal_hashes(out) == signal_hashes(reference)
+    assert same_records(out, reference)
+
+
+def test_dask_scheduler_address(reference, tiny, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    config = load_config(tiny)
+    plan = make_plan(config)[:3]
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        out = tmp_path / "sched"
+        runner.generate(config, out, quiet(workers=1, backend="dask",
+                                           scheduler=cluster.scheduler_address), plan=plan)
+    got = signal_hashes(out)
+    want = signal_hashes(reference)
+    assert got == {s.record_id: want[s.record_id] for s in plan}
+
+
+# --------------------------------------------------------------------------------------------
+# kill -9 and --resume
+# --------------------------------------------------------------------------------------------
+def _cli(*args: str) -> list[str]:
+    return [sys.executable, "-m", "datagen", *args]
+
+
+def test_kill_then_resume_matches_uninterrupted(reference, tiny, tmp_path):
+    out = tmp_path / "killed"
+    work = runner.work_dir_for(out)
+    proc = subprocess.Popen(_cli("--config", str(tiny), "--out", str(out), "--workers", "1",
+                                 "--quiet"), cwd=ROOT, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE)
+    try:
+        deadline = time.monotonic() + 150
+        while time.monotonic() < deadline and proc.poll() is None:
+            if list((work / "records").glob("part-*.parquet")):
+                break
+            time.sleep(0.02)
+        assert proc.poll() is None, proc.stderr.read().decode()
+        os.kill(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait()
+    assert not out.exists() and work.is_dir()
+    first = sorted((work / "records").glob("part-*.parquet"))
+    assert 1 <= len(first) < 3
+    stamps = {p.name: p.stat().st_mtime_ns for p in first}
+    # without --resume an interrupted run is an error
+    bad = subprocess.run(_cli("--config", str(tiny), "--out", str(out), "--quiet"), cwd=ROOT,
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "--resume" in bad.stderr
+    done = subprocess.run(_cli("--config", str(tiny), "--out", str(out), "--workers", "1",
+                               "--resume", "--quiet"), cwd=ROOT, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert not work.exists()
+    for name, stamp in stamps.items():  # completed shards were not recomputed
+        assert (out / "records" / name).stat().st_mtime_ns == stamp
+    read_dataset(out, verify=True)
+    assert same_records(out, reference)
+    manifest = json.loads((out / "manifest.json").read_text())
+    ref_manifest = json.loads((reference / "manifest.json").read_text())
+    assert manifest["counts"] == ref_manifest["counts"]
+    assert manifest["shards"] == ref_manifest["shards"]
+    # resuming a complete dataset of the same config does nothing
+    again = subprocess.run(_cli("--config", str(tiny), "--out", str(out), "--resume",
+                                "--quiet"), cwd=ROOT, capture_output=True, text=True)
+    assert again.returncode == 0, again.stderr
+    assert same_records(out, reference)
+
+
+def test_resume_after_kills_at_the_edges(reference, tiny, tmp_path):
+    config = load_config(tiny)
+    plan = make_plan(config)[:3]
+    want = signal_hashes(reference)
+    # killed as it started: DIR.incomplete holds only a temporary file -> a fresh start
+    out = tmp_path / "edge"
+    work = runner.work_dir_for(out)
+    work.mkdir()
+    (work / ".x.tmp-1-abc").write_text("")
+    runner.generate(config, out, quiet(workers=1, resume=True), plan=plan)
+    assert signal_hashes(out) == {s.record_id: want[s.record_id] for s in plan}
+    # killed after the run state was removed, before the rename: finished from the manifest
+    os.replace(out, work)
+    stamp = (work / "records" / "part-00000-of-00001.parquet").stat().st_mtime_ns
+    manifest = runner.generate(config, out, quiet(workers=1, resume=True), plan=plan)
+    assert manifest["_run"]["records_done"] == 0
+    assert (out / "records" / "part-00000-of-00001.parquet").stat().st_mtime_ns == stamp
+    assert not work.exists()
+
+
+# --------------------------------------------------------------------------------------------
+# Bad configs and arguments: one line, exit 2, nothing written
+# --------------------------------------------------------------------------------------------
+def _bad_cases(tmp: Path, tiny: Path, reference: Path) -> list[tuple[list[str], str]]:
+    def cfg(name: str, text: str) -> str:
+        path = tmp / name
+        path.write_text(text)
+        return str(path)
+
+    base = tiny.read_text()
+    other = str(write_config(tmp, "other.toml", seed=8))
+    stale = tmp / "stale.incomplete"
+    stale.mkdir()
+    (stale / "junk.txt").write_text("x")
+    out = str(tmp / "new")
+    return [
+        (["--config", str(tmp / "missing.toml"), "--out", out], "no such file"),
+        (["--config", cfg("syntax.toml", "name = "), "--out", out], "not valid TOML"),
+        (["--config", cfg("unknown.toml", base + "\nbogus = 1\n"), "--out", out], "bogus"),
+        (["--config", cfg("seed.toml", base.replace("seed = 7", "seed = -1")), "--out", out],
+         "seed"),
+        (["--config", cfg("shard.toml", base.replace("shard_size = 3", "shard_size = 0")),
+          "--out", out], "shard_size"),
+        (["--config", cfg("fs.toml", base.replace("fs_hz = 12000.0", "fs_hz = 10.0")),
+          "--out", out], "record.fs_hz"),
+        (["--config", cfg("chan.toml", base.replace('["housing_z_accel"]', '["mic"]')),
+          "--out", out], "record.channels"),
+        (["--config", cfg("snr.toml", base.replace("snr_db = 20.0", "snr_db = 500.0")),
+          "--out", out], "sensor.snr_db"),
+        (["--config", cfg("load.toml", base.replace("low = 300.0", "low = -5.0")),
+          "--out", out], "operating.radial_load_n"),
+        (["--config", cfg("preset.toml", base.replace("cwru_6205_de", "nope")), "--out", out],
+         "bearing"),
+        (["--config", str(tiny), "--out", str(reference)], "already exists"),
+        (["--config", str(tiny), "--out", str(reference), "--resume", "--overwrite"],
+         "--overwrite"),
+        (["--config", other, "--out", str(reference), "--resume"], "different config"),
+        (["--config", str(tiny), "--out", str(tmp / "stale")], "--resume"),
+        (["--config", str(tiny), "--out", str(tmp / "stale"), "--resume"],
+         "not a bearingsim generation"),
+        (["--config", str(tiny), "--out", str(tmp / "stale"), "--overwrite"],
+         "not a bearingsim generation"),
+        (["--config", str(tiny), "--out", out, "--workers", "0"], "--workers"),
+        (["--config", str(tiny), "--out", out, "--workers", "two"], "--workers"),
+        (["--config", str(tiny), "--out", out, "--workers", "-3"], "--workers"),
+        (["--config", str(tiny), "--out", out, "--backend", "spark"], "--backend"),
+        (["--config", str(tiny), "--out", out, "--scheduler", "tcp://127.0.0.1:1"],
+         "--scheduler"),
+        (["--config", str(tiny), "--out", out, "--backend", "dask", "--scheduler", " "],
+         "--scheduler"),
+        (["--config", str(tiny), "--out", out, "--frobnicate"], "unrecognized"),
+        (["--config", str(tiny), "--out", out, "--workers"], "--workers"),
+        (["--config", str(tiny), "--out", str(tiny)], "not a directory"),
+    ]
+
+
+def test_bad_configs_and_arguments(reference, tiny, tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("NUMBA_CACHE_DIR", os.environ.get("NUMBA_CACHE_DIR") or
+                       cli.numba_cache_dir({}))
+    cases = _bad_cases(tmp_path, tiny, reference)
+    assert len(cases) >= 20
+    ref_before = {p: p.stat().st_mtime_ns for p in reference.rglob("*")}
+    before = listing(tmp_path)
+    for argv, needle in cases:
+        code = cli.main(argv)
+        err = capsys.readouterr().err
+        assert code == 2, (argv, err)
+        assert err.count("\n") == 1 and err.startswith("error: "), (argv, err)
+        assert needle in err, (argv, err)
+        assert listing(tmp_path) == before, argv
+    assert {p: p.stat().st_mtime_ns for p in reference.rglob("*")} == ref_before
+
+
+def test_bad_config_via_subprocess(tmp_path):
+    path = write_config(tmp_path)
+    path.write_text(path.read_text().replace("duration_s = 0.05", "duration_s = -1"))
+    res = subprocess.run(_cli("--config", str(path), "--out", str(tmp_path / "o")), cwd=ROOT,
+                         capture_output=True, text=True)
+    assert res.returncode == 2
+    assert res.stderr.count("\n") == 1 and "record.duration_s" in res.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["tiny.toml"]
+
+
+def test_dry_run_writes_nothing(tiny, tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("NUMBA_CACHE_DIR", os.environ.get("NUMBA_CACHE_DIR") or
+                       cli.numba_cache_dir({}))
+    code = cli.main(["--config", str(tiny), "--out", str(tmp_path / "d"), "--dry-run"])
+    text = capsys.readouterr().out
+    assert code == 0
+    assert "8 records" in text and "normal 2, inner 2, outer 2, ball 2" in text
+    assert "estimated time" in text and "fixed estimate" in text
+    assert list(tmp_path.iterdir()) == []
+
+
+# --------------------------------------------------------------------------------------------
+# Failures and the retry
+# --------------------------------------------------------------------------------------------
+def test_failure_is_retried_once_then_recorded(tiny, tmp_path, monkeypatch):
+    config = load_config(tiny)
+    plan = make_plan(config)
+    doomed = plan[3]              # an inner record: raises on every attempt
+    flaky = plan[5]               # an outer record: a failed status on the first attempt only
+    real = runner.simulate
+    calls: dict[float, list[float]] = {}
+
+    def fake(bearing, operating, **kw):
+        calls.setdefault(operating.radial_load_n, []).append(kw.get("rtol"))
+        if operating.radial_load_n == doomed.radial_load_n and kw["duration_s"] > 0.01:
+            raise FloatingPointError("forced failure")
+        result = real(bearing, operating, **kw)
+        if operating.radial_load_n == flaky.radial_load_n and \
+                len(calls[operating.radial_load_n]) == 1:
+            return dataclasses.replace(result, status="STEP_UNDERFLOW", message="forced")
+        return result
+
+    monkeypatch.setattr(runner, "simulate", fake)
+    out = tmp_path / "f"
+    manifest = runner.generate(config, out, quiet(workers=1))
+    assert calls[doomed.radial_load_n] == [runner.FIRST_RTOL, runner.RETRY_RTOL]
+    assert calls[flaky.radial_load_n] == [runner.FIRST_RTOL, runner.RETRY_RTOL]
+    failures = read_failures(out).to_pylist()
+    assert [f["record_id"] for f in failures] == [doomed.record_id]
+    assert failures[0]["error_type"] == "FloatingPointError"
+    assert failures[0]["error_message"] == "forced failure"
+    assert failures[0]["seed"] == doomed.seed
+    assert len(json.loads(failures[0]["params_json"])["attempts"]) == 2
+    df = read_dataset(out).to_pandas()
+    assert len(df) == len(plan) - 1 and doomed.record_id not in set(df.record_id)
+    assert flaky.record_id in set(df.record_id)
+    assert manifest["failures"] == 1
+    assert manifest["generation"]["retried"] == {flaky.record_id: runner.RETRY_RTOL}
+    assert manifest["counts"]["records"] == len(plan) - 1
+
+
+# --------------------------------------------------------------------------------------------
+# The sensor path against closed forms
+# --------------------------------------------------------------------------------------------
+def _amplitude_at(x: np.ndarray, fs: float, f: float) -> float:
+    """Amplitude of the line at f (an exact bin) of a rectangular-window DFT."""
+    spectrum = np.fft.rfft(x)
+    k = int(round(f * x.size / fs))
+    assert abs(k * fs / x.size - f) < 1e-9
+    return float(2.0 * abs(spectrum[k]) / x.size)
+
+
+@pytest.mark.parametrize("zeta,gain", [(0.05, 1.0), (0.02, 3.0), (0.2, 0.5)])
+def test_resonator_peak_gain(zeta, gain):
+    fs, f0, n = 12000.0, 3000.0, 24000
+    b, a = sensor.resonator_coefficients(f0, zeta, fs)
+    w = 2 * np.pi * f0 / fs
+    z = np.exp(1j * w)
+    h = np.polyval(b[::-1], 1 / z) / np.polyval(a[::-1], 1 / z)
+    assert abs(h - 1.0) < 1e-9                  # unit gain, zero phase at f0
+    t = np.arange(n) / fs
+    x = np.sin(2 * np.pi * f0 * t)
+    y = sensor.resonate(x, fs, [Resonance(f0, zeta, gain)])
+    steady = slice(n // 2, n)
+    assert _amplitude_at(y[steady], fs, f0) == pytest.approx(1.0 + gain, rel=1e-3)
+    # far below the mode the path is flat; at f0 +- zeta*f0 the ringing path is at -3 dB
+    x_low = np.sin(2 * np.pi * 50.0 * t)
+    y_low = sensor.resonate(x_low, fs, [{"frequency_hz": f0, "damping_ratio": zeta,
+                                         "gain": gain}])
+    assert _amplitude_at(y_low[steady], fs, 50.0) == pytest.approx(1.0, abs=0.02 * gain + 1e-3)
+
+
+def test_snr_is_measured_back():
+    fs, n = 12000.0, 48000
+    t = np.arange(n) / fs
+    x = np.sin(2 * np.pi * 440.0 * t) + 0.3 * np.sin(2 * np.pi * 1230.0 * t)
+    for snr in (0.0, 10.0, 20.0, 40.0):
+        y = sensor.apply_sensor({"c": x}, fs_hz=fs, speed_rpm=1800.0, seed=3, snr_db=snr)["c"]
+        noise = y - x
+        measured = 20 * math.log10(np.sqrt(np.mean(x ** 2)) / np.sqrt(np.mean(noise ** 2)))
+        assert measured == pytest.approx(snr, abs=0.1)
+        assert abs(np.mean(noise)) < 0.05 * np.std(noise)   # zero-mean white noise
+        spec = np.abs(np.fft.rfft(noise)) ** 2
+        halves = spec[1:spec.size // 2].mean(), spec[spec.size // 2:].mean()
+        assert halves[0] == pytest.approx(halves[1], rel=0.1)   # flat: white
+
+
+def test_shaft_1x_line_amplitude():
+    fs, n, rpm, amp = 12000.0, 12000, 1800.0, 0.2   # 30 Hz: an exact bin of a 1 s record
+    x = np.zeros(n)
+    y = sensor.apply_sensor({"c": x}, fs_hz=fs, speed_rpm=rpm, seed=11,
+                            shaft_1x_amplitude={"c": amp})["c"]
+    assert _amplitude_at(y, fs, rpm / 60.0) == pytest.approx(amp, rel=1e-9)
+    assert np.max(np.abs(y)) == pytest.approx(amp, rel=1e-3)
+    # a different seed gives a different phase, not a different amplitude
+    y2 = sensor.apply_sensor({"c": x}, fs_hz=fs, speed_rpm=rpm, seed=12,
+                             shaft_1x_amplitude={"c": amp})["c"]
+    assert not np.allclose(y, y2)
+    assert _amplitude_at(y2, fs, rpm / 60.0) == pytest.approx(amp, rel=1e-9)
+
+
+def test_speed_fluctuation_warp():
+    fs, n, sigma = 12000.0, 12000, 0.002
+    eps = sensor.speed_profile(np.random.default_rng(0).standard_normal(n), fs, sigma)
+    assert np.std(eps) == pytest.approx(sigma, rel=1e-12) and abs(np.mean(eps)) < 1e-15
+    # smooth: the step-to-step change is far below the level
+    assert np.std(np.diff(eps)) < 0.01 * sigma
+    tau = sensor.warped_time(eps, fs)
+    assert np.allclose(np.diff(tau) * fs - 1.0, eps[:-1])
+    # a linear ramp resampled on tau gives tau back (the spline is exact on polynomials)
+    t = np.arange(n) / fs
+    warped = sensor.speed_warp(3.0 * t, fs, tau)
+    inside = (tau >= 0) & (tau <= t[-1])
+    assert np.allclose(warped[inside], 3.0 * tau[inside], atol=1e-12)
+    # a warped tone is sin(2 pi f tau(t)), tau from the documented first draw of the seed
+    f = 500.0
+    eps = sensor.speed_profile(np.random.default_rng(5).standard_normal(n), fs, sigma)
+    tau = sensor.warped_time(eps, fs)
+    y = sensor.apply_sensor({"c": np.sin(2 * np.pi * f * t)}, fs_hz=fs, speed_rpm=1800.0,
+                            seed=5, speed_fluctuation=sigma)["c"]
+    assert not np.allclose(y, np.sin(2 * np.pi * f * t))
+    assert np.max(np.abs(y[100:-100] - np.sin(2 * np.pi * f * tau[100:-100]))) < 1e-3
+    assert np.array_equal(sensor.apply_sensor({"c": np.zeros(n)}, fs_hz=fs, speed_rpm=1800.0,
+                                              seed=5, speed_fluctuation=0.0)["c"], np.zeros(n))
+
+
+def test_sensor_is_deterministic_and_stages_independent():
+    fs, n = 12000.0, 2400
+    x = np.random.default_rng(1).standard_normal(n)
+    kw = dict(fs_hz=fs, speed_rpm=1797.0, seed=42, resonances=[Resonance(3000.0, 0.05, 1.0)],
+              snr_db=15.0, shaft_1x_amplitude={"c": 0.2}, speed_fluctuation=0.002)
+    a = sensor.apply_sensor({"c": x}, **kw)["c"]
+    b = sensor.apply_sensor({"c": x.copy()}, **kw)["c"]
+    assert a.tobytes() == b.tobytes()
+    # the noise draw does not depend on whether 1x is on: noise = output - noiseless output
+    no_noise = sensor.apply_sensor({"c": x}, **{**kw, "snr_db": None})["c"]
+    no_noise_no_1x = sensor.apply_sensor({"c": x}, **{**kw, "snr_db": None,
+                                                      "shaft_1x_amplitude": {}})["c"]
+    line = no_noise - no_noise_no_1x
+    assert np.max(np.abs(line)) == pytest.approx(0.2, rel=0.01)
+    assert not np.array_equal(a, sensor.apply_sensor({"c": x}, **{**kw, "seed": 43})["c"])
