@@ -77,7 +77,7 @@ from baselines.models import (
     save_model,
 )
 from datagen.schema import FAULT_TYPES, SPLITS, parse_label
-from simcore.errors import InputError
+from simcore.errors import InputError, print_error
 
 EXIT_USAGE = 2
 METRICS_FILE = "metrics.json"
@@ -475,8 +475,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
         return args.func(args)
     except InputError as exc:
-        print(f"error: {' '.join(str(exc).split())}", file=sys.stderr)
+        print_error(exc)
         return EXIT_USAGE
     except OSError as exc:
-        print(f"error: {' '.join(str(exc).split())}", file=sys.stderr)
+        print_error(exc)
         return EXIT_USAGE

@@ -32,7 +32,7 @@ import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
-from simcore.errors import InputError
+from simcore.errors import InputError, print_error
 
 EXIT_USAGE = 2
 EXIT_FAILURE = 1
@@ -117,10 +117,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                                     dry_run=args.dry_run)
         runner.generate(config, out, options)
     except InputError as exc:
-        print(f"error: {' '.join(str(exc).split())}", file=sys.stderr)
+        print_error(exc)
         return EXIT_USAGE
     except OSError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print_error(exc)
         return EXIT_FAILURE
     except KeyboardInterrupt:
         print("error: interrupted (finish with --resume)", file=sys.stderr)

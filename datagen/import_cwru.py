@@ -69,7 +69,7 @@ from datagen.schema import (
 )
 from datagen.shards import write_failures, write_shard
 from simcore.bearing import Bearing, load_bearing
-from simcore.errors import InputError
+from simcore.errors import InputError, print_error
 
 EXIT_USAGE = 2
 EXIT_FAILURE = 1
@@ -603,10 +603,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                    files_per_shard=args.files_per_shard,
                    log=None if args.quiet else (lambda line: print(line, flush=True)))
     except InputError as exc:
-        print(f"error: {' '.join(str(exc).split())}", file=sys.stderr)
+        print_error(exc)
         return EXIT_USAGE
     except OSError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print_error(exc)
         return EXIT_FAILURE
     return 0
 

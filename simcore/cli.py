@@ -30,7 +30,7 @@ import sys
 from collections.abc import Sequence
 
 from simcore.bearing import Bearing, load_bearing
-from simcore.errors import InputError
+from simcore.errors import InputError, print_error
 from simcore.hertz import DEFAULT_METHOD, METHODS, RACES, race_contact
 from simcore.kinematics import characteristic_frequencies
 from simcore.quasistatic import RACE_CONTROLS, solve_quasistatic
@@ -313,7 +313,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
         result = _COMMANDS[args.command](args)
     except InputError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print_error(exc)
         return EXIT_USAGE
     if args.json:
         print(json.dumps(result))
