@@ -222,6 +222,17 @@ def condition_results(runs: ConditionRuns) -> dict:
     return out
 
 
+def _plot_loads_and_acceleration(ax_load, ax_accel, result, t, show) -> None:
+    """Ball 1's contact loads and the housing z acceleration, as the paper plots them."""
+    ax_load.plot(t[show], result.ball(0, "load_inner_n")[show], label="inner")
+    ax_load.plot(t[show], result.ball(0, "load_outer_n")[show], label="outer")
+    ax_load.set_ylabel("ball 1 load [N]")
+    ax_load.legend(loc="upper right")
+    ax_accel.plot(t[show], result.channel("housing_z_accel_m_s2")[show], lw=0.6)
+    ax_accel.set_ylabel("housing z accel [m/s²]")
+    ax_accel.set_xlabel("time after settling [s]")
+
+
 def _figures(all_runs: dict[int, ConditionRuns], out_dir: Path) -> list[str]:
     """Figures in the manner of the paper's; returns the file names (none without matplotlib)."""
     try:
@@ -244,13 +255,7 @@ def _figures(all_runs: dict[int, ConditionRuns], out_dir: Path) -> list[str]:
         axes[0].set_ylim(0, 60)
         axes[0].set_ylabel("θ_b [deg]")
         axes[0].legend(loc="upper right")
-        axes[1].plot(t[show], r.ball(0, "load_inner_n")[show], label="inner")
-        axes[1].plot(t[show], r.ball(0, "load_outer_n")[show], label="outer")
-        axes[1].set_ylabel("ball 1 load [N]")
-        axes[1].legend(loc="upper right")
-        axes[2].plot(t[show], r.channel("housing_z_accel_m_s2")[show], lw=0.6)
-        axes[2].set_ylabel("housing z accel [m/s²]")
-        axes[2].set_xlabel("time after settling [s]")
+        _plot_loads_and_acceleration(axes[1], axes[2], r, t, show)
         f, a, band = _spectrum(r)
         keep = f <= 1000.0
         axes[3].plot(f[keep], a[keep], lw=0.8)
@@ -272,13 +277,7 @@ def _figures(all_runs: dict[int, ConditionRuns], out_dir: Path) -> list[str]:
         if runs.other is not None:
             o = runs.other
             fig, axes = plt.subplots(2, 1, figsize=(8, 5), constrained_layout=True)
-            axes[0].plot(t[show], o.ball(0, "load_inner_n")[show], label="inner")
-            axes[0].plot(t[show], o.ball(0, "load_outer_n")[show], label="outer")
-            axes[0].set_ylabel("ball 1 load [N]")
-            axes[0].legend(loc="upper right")
-            axes[1].plot(t[show], o.channel("housing_z_accel_m_s2")[show], lw=0.6)
-            axes[1].set_ylabel("housing z accel [m/s²]")
-            axes[1].set_xlabel("time after settling [s]")
+            _plot_loads_and_acceleration(axes[0], axes[1], o, t, show)
             fig.suptitle(f"Condition {c}, other defect position (paper Figs. 8 and 13)")
             name = f"condition{c}_other_position.png"
             fig.savefig(out_dir / name, dpi=110)
