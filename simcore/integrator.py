@@ -600,6 +600,12 @@ def _integrate_kernel(rhs, observe, post_step, t0, y0, t_end, rtol, atol, h0, h_
             else:
                 finite = False
 
+        err_norm = 0.0
+        if finite and not fixed_step:
+            _step_error(h_try, K, y_stage)
+            err_norm = _rms_norm_scaled(y_stage, y, y_new, rtol, atol)
+            finite = math.isfinite(err_norm)  # finite stages, but the error may overflow
+
         if not finite:
             if fixed_step:
                 return STATUS_NONFINITE, t, y, h, n_steps, n_rejected, n_rhs, k_out
@@ -611,21 +617,6 @@ def _integrate_kernel(rhs, observe, post_step, t0, y0, t_end, rtol, atol, h0, h_
                 return STATUS_NONFINITE, t, y, h, n_steps, n_rejected, n_rhs, k_out
             h = h_try * MIN_FACTOR
             continue
-
-        if fixed_step:
-            err_norm = 0.0
-        else:
-            _step_error(h_try, K, y_stage)
-            err_norm = _rms_norm_scaled(y_stage, y, y_new, rtol, atol)
-            if not math.isfinite(err_norm):  # finite stages, but the error overflowed
-                n_rejected += 1
-                n_nonfinite += 1
-                nonfinite_last = True
-                rejected_last = True
-                if n_nonfinite >= MAX_NONFINITE_REJECTS:
-                    return STATUS_NONFINITE, t, y, h, n_steps, n_rejected, n_rhs, k_out
-                h = h_try * MIN_FACTOR
-                continue
 
         if err_norm > 1.0:
             # --- reject ----------------------------------------------------------------------
