@@ -147,7 +147,7 @@ from datagen.schema import (
     orientation_json,
 )
 from simcore.bearing import MATERIAL_PARTS, Bearing, bearing_from_dict, load_bearing, preset_names
-from simcore.errors import InputError
+from simcore.errors import InputError, check_number, short_repr, type_name
 
 #: Legal channel names and their units.
 CHANNEL_UNITS = {
@@ -205,55 +205,19 @@ def _join(prefix: str, key: Any) -> str:
     return f"{prefix}.{_show(key)}" if prefix else _show(key)
 
 
-def _kind(value: Any) -> str:
-    """TOML-style type name of a value."""
-    if isinstance(value, bool):
-        return "boolean"
-    return {int: "integer", float: "float", str: "string", list: "array",
-            dict: "table"}.get(type(value), type(value).__name__)
-
-
-def _got(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
-
-
 def _table(key: str, value: Any, legal: tuple[str, ...] | list[str]) -> dict[str, Any]:
     """Check that ``value`` is a table whose keys are all in ``legal``."""
     if not isinstance(value, dict):
-        raise InputError(f"{key}: must be a table (got {_kind(value)} {_got(value)})")
+        raise InputError(f"{key}: must be a table (got {type_name(value)} {short_repr(value)})")
     for name in value:
         if not isinstance(name, str) or name not in legal:
             raise InputError(f"{_join(key, name)}: unknown key (legal keys: {', '.join(legal)})")
     return value
 
 
-def _number(key: str, value: Any, *, integer: bool = False, low: float | None = None,
-            low_open: bool = False, high: float | None = None, high_open: bool = False,
-            unit: str = "") -> Any:
-    """Check one number's type and bounds; return it as int or float."""
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        kind = "an integer" if integer else "a number"
-        raise InputError(f"{key}: must be {kind} (got {_kind(value)} {_got(value)})")
-    if integer and not isinstance(value, int):
-        if not math.isfinite(value) or not float(value).is_integer():
-            raise InputError(f"{key}: must be an integer (got {value!r})")
-        value = int(value)
-    if not integer and not math.isfinite(value):
-        raise InputError(f"{key}: must be finite (got {value!r})")
-    suffix = f" {unit}" if unit else ""
-    if low is not None and (value < low or (low_open and value == low)):
-        raise InputError(f"{key}: must be {'>' if low_open else '>='} {low:g}{suffix} "
-                         f"(got {value!r})")
-    if high is not None and (value > high or (high_open and value == high)):
-        raise InputError(f"{key}: must be {'<' if high_open else '<='} {high:g}{suffix} "
-                         f"(got {value!r})")
-    return int(value) if integer else float(value)
-
-
 def _string(key: str, value: Any, legal: tuple[str, ...] | None = None) -> str:
     if not isinstance(value, str):
-        raise InputError(f"{key}: must be a string (got {_kind(value)} {_got(value)})")
+        raise InputError(f"{key}: must be a string (got {type_name(value)} {short_repr(value)})")
     if legal is not None and value not in legal:
         raise InputError(f"{key}: must be one of {', '.join(legal)} (got {value!r})")
     return value
@@ -267,8 +231,8 @@ def _require(key: str, table: Mapping[str, Any], name: str, what: str = "key") -
 
 def _unit_vector(key: str, value: Any, length: int) -> tuple[float, ...]:
     if not isinstance(value, list) or len(value) != length:
-        raise InputError(f"{key}: must be a list of {length} numbers (got {_got(value)})")
-    numbers = [_number(f"{key}[{i}]", v) for i, v in enumerate(value)]
+        raise InputError(f"{key}: must be a list of {length} numbers (got {short_repr(value)})")
+    numbers = [check_number(f"{key}[{i}]", v) for i, v in enumerate(value)]
     norm = math.sqrt(math.fsum(v * v for v in numbers))
     if not norm > 1e-12:
         raise InputError(f"{key}: must not be the zero vector (got {value!r})")
@@ -416,8 +380,8 @@ _DISTRIBUTION_KEYS = {
 
 def _value_list(key: str, value: Any, bounds: dict[str, Any]) -> tuple[float, ...]:
     if not isinstance(value, list) or not value:
-        raise InputError(f"{key}: must be a non-empty list of numbers (got {_got(value)})")
-    return tuple(_number(f"{key}[{i}]", v, **bounds) for i, v in enumerate(value))
+        raise InputError(f"{key}: must be a non-empty list of numbers (got {short_repr(value)})")
+    return tuple(check_number(f"{key}[{i}]", v, **bounds) for i, v in enumerate(value))
 
 
 def _value_spec(key: str, value: Any, **bounds: Any) -> ValueSpec:
@@ -430,7 +394,7 @@ def _value_spec(key: str, value: Any, **bounds: Any) -> ValueSpec:
                              f"{', '.join(DISTRIBUTIONS)})")
         kind = value["distribution"]
         if not isinstance(kind, str) or kind not in DISTRIBUTIONS:
-            raise InputError(f"{key}.distribution: unknown distribution {_got(kind)} (legal: "
+            raise InputError(f"{key}.distribution: unknown distribution {short_repr(kind)} (legal: "
                              f"{', '.join(DISTRIBUTIONS)})")
         legal = _DISTRIBUTION_KEYS[kind]
         for name in value:
@@ -439,14 +403,14 @@ def _value_spec(key: str, value: Any, **bounds: Any) -> ValueSpec:
                                  f"distribution {kind!r}: {', '.join(legal)})")
         if kind == "cycle":
             return Cycle(_value_list(f"{key}.values", _require(key, value, "values"), bounds))
-        low = _number(f"{key}.low", _require(key, value, "low"), **bounds)
-        high = _number(f"{key}.high", _require(key, value, "high"), **bounds)
+        low = check_number(f"{key}.low", _require(key, value, "low"), **bounds)
+        high = check_number(f"{key}.high", _require(key, value, "high"), **bounds)
         if low > high:
             raise InputError(f"{key}.low: must be <= {key}.high (got {low!r} > {high!r})")
         if kind == "uniform":
             return Uniform(low, high)
-        mean = _number(f"{key}.mean", _require(key, value, "mean"))
-        std = _number(f"{key}.std", _require(key, value, "std"), low=0.0, low_open=True)
+        mean = check_number(f"{key}.mean", _require(key, value, "mean"))
+        std = check_number(f"{key}.std", _require(key, value, "std"), low=0.0, low_open=True)
         if low == high:
             raise InputError(f"{key}.low: must be < {key}.high for a normal distribution "
                              f"(got {low!r} = {high!r})")
@@ -458,8 +422,8 @@ def _value_spec(key: str, value: Any, **bounds: Any) -> ValueSpec:
         return spec
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise InputError(f"{key}: must be a number, a list of numbers or a distribution table "
-                         f"(got {_kind(value)} {_got(value)})")
-    return Fixed(_number(key, value, **bounds))
+                         f"(got {type_name(value)} {short_repr(value)})")
+    return Fixed(check_number(key, value, **bounds))
 
 
 # --------------------------------------------------------------------------------------------
@@ -824,8 +788,8 @@ def _parse_bearing(value: Any, base_dir: Path) -> BearingSpec:
         reference = "inline"
     angle = bearing.geometry.contact_angle_deg
     if "contact_angle_deg" in table:
-        angle = _number("bearing.contact_angle_deg", table["contact_angle_deg"], **_ANGLE_BOUNDS,
-                        unit="deg")
+        angle = check_number("bearing.contact_angle_deg", table["contact_angle_deg"],
+                             **_ANGLE_BOUNDS, unit="deg")
     return BearingSpec(bearing=bearing, contact_angle_deg=angle, reference=reference)
 
 
@@ -836,8 +800,8 @@ def _parse_condition(key: str, table: dict[str, Any], with_angle: bool) -> Opera
              for name in ("axial_load_n", "radial_load_n")]
     angle = None
     if with_angle and "contact_angle_deg" in table:
-        angle = _number(f"{key}.contact_angle_deg", table["contact_angle_deg"], **_ANGLE_BOUNDS,
-                        unit="deg")
+        angle = check_number(f"{key}.contact_angle_deg", table["contact_angle_deg"],
+                             **_ANGLE_BOUNDS, unit="deg")
     return OperatingCondition(speed, loads[0], loads[1], angle)
 
 
@@ -855,7 +819,7 @@ def _parse_operating(value: Any) -> OperatingConfig:
     points = table["points"]
     if not isinstance(points, list) or not points:
         raise InputError(f"operating.points: must be a non-empty list of tables (got "
-                         f"{_got(points)})")
+                         f"{short_repr(points)})")
     conditions = tuple(
         _parse_condition(f"operating.points[{i}]",
                          _table(f"operating.points[{i}]", p, _POINT_KEYS), with_angle=True)
@@ -867,8 +831,8 @@ def _parse_operating(value: Any) -> OperatingConfig:
 
 def _parse_classes(value: Any) -> ClassCounts:
     table = _table("classes", value, FAULT_TYPES)
-    counts = {ft: _number(f"classes.{ft}", table.get(ft, 0), integer=True, low=0,
-                          high=MAX_RECORDS) for ft in FAULT_TYPES}
+    counts = {ft: check_number(f"classes.{ft}", table.get(ft, 0), integer=True, low=0,
+                               high=MAX_RECORDS) for ft in FAULT_TYPES}
     total = sum(counts.values())
     if total == 0:
         raise InputError(f"classes: at least one of {', '.join(FAULT_TYPES)} must be > 0 "
@@ -911,7 +875,7 @@ def _parse_clock(value: Any) -> str | ValueSpec:
                          f"\"random\" (got {value!r})")
     if isinstance(value, dict) and value.get("distribution") not in (None, "cycle"):
         raise InputError(f"{key}.distribution: must be \"cycle\" for a clock position "
-                         f"(got {_got(value.get('distribution'))})")
+                         f"(got {short_repr(value.get('distribution'))})")
     spec = _value_spec(key, value, integer=True, low=1, high=12)
     return spec
 
@@ -922,7 +886,7 @@ def _parse_ball_orientation(value: Any) -> str | BallOrientation:
         return "random"
     if not isinstance(value, dict):
         raise InputError(f"{key}: must be \"random\" or a table {{direction = [x, y, z], "
-                         f"attitude = [w, x, y, z]}} (got {_got(value)})")
+                         f"attitude = [w, x, y, z]}} (got {short_repr(value)})")
     table = _table(key, value, ("direction", "attitude"))
     direction = _unit_vector(f"{key}.direction", _require(key, table, "direction"), 3)
     attitude = _unit_vector(f"{key}.attitude", _require(key, table, "attitude"), 4)
@@ -957,19 +921,19 @@ def _parse_defects(value: Any, bearing: Bearing) -> DefectConfig:
 
 def _parse_record(value: Any) -> RecordConfig:
     table = _table("record", value, _RECORD_KEYS)
-    duration = _number("record.duration_s", _require("record", table, "duration_s"), low=0.0,
-                       low_open=True, unit="s")
-    settle = _number("record.settle_s", table.get("settle_s", DEFAULT_SETTLE_S), low=0.0,
-                     unit="s")
-    fs = _number("record.fs_hz", _require("record", table, "fs_hz"), low=FS_RANGE_HZ[0],
-                 high=FS_RANGE_HZ[1], unit="Hz")
+    duration = check_number("record.duration_s", _require("record", table, "duration_s"), low=0.0,
+                            low_open=True, unit="s")
+    settle = check_number("record.settle_s", table.get("settle_s", DEFAULT_SETTLE_S), low=0.0,
+                          unit="s")
+    fs = check_number("record.fs_hz", _require("record", table, "fs_hz"), low=FS_RANGE_HZ[0],
+                      high=FS_RANGE_HZ[1], unit="Hz")
     channels = table.get("channels", ["housing_z_accel"])
     if not isinstance(channels, list) or not channels:
         raise InputError(f"record.channels: must be a non-empty list of channel names (legal: "
-                         f"{', '.join(CHANNELS)}; got {_got(channels)})")
+                         f"{', '.join(CHANNELS)}; got {short_repr(channels)})")
     for i, name in enumerate(channels):
         if not isinstance(name, str) or name not in CHANNELS:
-            raise InputError(f"record.channels[{i}]: unknown channel {_got(name)} (legal: "
+            raise InputError(f"record.channels[{i}]: unknown channel {short_repr(name)} (legal: "
                              f"{', '.join(CHANNELS)})")
     duplicates = sorted(name for name, n in Counter(channels).items() if n > 1)
     if duplicates:
@@ -989,25 +953,25 @@ def _parse_sensor(value: Any, record: RecordConfig) -> SensorConfig:
     raw = table.get("resonances", [])
     if not isinstance(raw, list):
         raise InputError(f"sensor.resonances: must be a list of tables {{frequency_hz, "
-                         f"damping_ratio, gain}} (got {_kind(raw)} {_got(raw)})")
+                         f"damping_ratio, gain}} (got {type_name(raw)} {short_repr(raw)})")
     nyquist = 0.5 * record.fs_hz
     resonances = []
     for i, item in enumerate(raw):
         key = f"sensor.resonances[{i}]"
         mode = _table(key, item, _RESONANCE_KEYS)
-        frequency = _number(f"{key}.frequency_hz", _require(key, mode, "frequency_hz"),
-                            low=0.0, low_open=True, unit="Hz")
+        frequency = check_number(f"{key}.frequency_hz", _require(key, mode, "frequency_hz"),
+                                 low=0.0, low_open=True, unit="Hz")
         if frequency >= nyquist:
             raise InputError(f"{key}.frequency_hz: must be < fs_hz/2 = {nyquist:g} Hz "
                              f"(got {frequency!r})")
-        damping = _number(f"{key}.damping_ratio", _require(key, mode, "damping_ratio"),
-                          low=0.0, low_open=True, high=1.0, high_open=True)
-        gain = _number(f"{key}.gain", mode.get("gain", 1.0), low=0.0, low_open=True)
+        damping = check_number(f"{key}.damping_ratio", _require(key, mode, "damping_ratio"),
+                               low=0.0, low_open=True, high=1.0, high_open=True)
+        gain = check_number(f"{key}.gain", mode.get("gain", 1.0), low=0.0, low_open=True)
         resonances.append(Resonance(frequency, damping, gain))
     snr = table.get("snr_db")
     if snr is not None:
-        snr = _number("sensor.snr_db", snr, low=SNR_RANGE_DB[0], high=SNR_RANGE_DB[1],
-                      unit="dB")
+        snr = check_number("sensor.snr_db", snr, low=SNR_RANGE_DB[0], high=SNR_RANGE_DB[1],
+                           unit="dB")
     amplitude = table.get("shaft_1x_amplitude", 0.0)
     key = "sensor.shaft_1x_amplitude"
     if isinstance(amplitude, dict):
@@ -1015,24 +979,24 @@ def _parse_sensor(value: Any, record: RecordConfig) -> SensorConfig:
             if name not in record.channels:
                 raise InputError(f"{_join(key, name)}: not one of record.channels (legal keys: "
                                  f"{', '.join(record.channels)})")
-        shaft = tuple((ch, _number(f"{key}.{ch}", amplitude.get(ch, 0.0), low=0.0))
+        shaft = tuple((ch, check_number(f"{key}.{ch}", amplitude.get(ch, 0.0), low=0.0))
                       for ch in record.channels)
     else:
-        number = _number(key, amplitude, low=0.0)
+        number = check_number(key, amplitude, low=0.0)
         units = sorted({CHANNEL_UNITS[ch] for ch in record.channels})
         if number != 0.0 and len(units) > 1:
             raise InputError(f"{key}: a single number is ambiguous for channels in different "
                              f"units ({', '.join(units)}); give a table {{channel = amplitude}}")
         shaft = tuple((ch, number) for ch in record.channels)
-    fluctuation = _number("sensor.speed_fluctuation", table.get("speed_fluctuation", 0.0),
-                          low=0.0, high=MAX_SPEED_FLUCTUATION)
+    fluctuation = check_number("sensor.speed_fluctuation", table.get("speed_fluctuation", 0.0),
+                               low=0.0, high=MAX_SPEED_FLUCTUATION)
     return SensorConfig(model, tuple(resonances), snr, shaft, fluctuation)
 
 
 def _parse_split(value: Any) -> SplitConfig:
     table = _table("split", value, _SPLIT_KEYS)
-    fractions = {name: _number(f"split.{name}", _require("split", table, name), low=0.0,
-                               high=1.0) for name in SPLITS}
+    fractions = {name: check_number(f"split.{name}", _require("split", table, name), low=0.0,
+                                    high=1.0) for name in SPLITS}
     total = math.fsum(fractions.values())
     if abs(total - 1.0) > SPLIT_TOLERANCE:
         raise InputError(f"split: train + val + test must sum to 1 within {SPLIT_TOLERANCE:g} "
@@ -1044,15 +1008,15 @@ def _parse_split(value: Any) -> SplitConfig:
 
 def _parse(data: Any, origin: str, base_dir: Path) -> DatasetConfig:
     if not isinstance(data, dict):
-        raise InputError(f"config: must be a table (got {_kind(data)})")
+        raise InputError(f"config: must be a table (got {type_name(data)})")
     _table("", data, _TOP_KEYS)
     name = _string("name", _require("", data, "name"))
     if not name.strip() or not name.isprintable():
         raise InputError(f"name: must be a non-empty single-line string (got {name!r})")
     description = _string("description", data.get("description", ""))
-    seed = _number("seed", _require("", data, "seed"), integer=True, low=0, high=2**63 - 1)
-    shard_size = _number("shard_size", _require("", data, "shard_size"), integer=True, low=1,
-                         high=MAX_RECORDS)
+    seed = check_number("seed", _require("", data, "seed"), integer=True, low=0, high=2**63 - 1)
+    shard_size = check_number("shard_size", _require("", data, "shard_size"), integer=True, low=1,
+                              high=MAX_RECORDS)
     bearing = _parse_bearing(_require("", data, "bearing", "table"), base_dir)
     operating = _parse_operating(_require("", data, "operating", "table"))
     classes = _parse_classes(_require("", data, "classes", "table"))

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from simcore.errors import InputError
+from simcore.errors import InputError, check_number
 
 #: Directory of the preset bearing files; ``BEARINGSIM_BEARING_DIR`` overrides it.
 PRESET_DIR = Path(
@@ -196,7 +196,7 @@ class Bearing:
         """
         if contact_angle_deg is None:
             return self
-        angle = _check_number("contact-angle-deg", contact_angle_deg, low=0.0, high=60.0,
+        angle = check_number("contact-angle-deg", contact_angle_deg, low=0.0, high=60.0,
                               high_open=True)
         return dataclasses.replace(
             self, geometry=dataclasses.replace(self.geometry, contact_angle_deg=angle)
@@ -247,27 +247,6 @@ _TOP_LEVEL = {"name", "source", "geometry", "material", "cage", "housing"}
 _OPTIONAL = {"radial_clearance_m": 0.0, "guided_on": "outer"}
 
 
-def _check_number(key: str, value: Any, *, integer: bool = False, low=None, low_open=False,
-                  high=None, high_open=False) -> float | int:
-    """Check one numeric value against its type and bounds; return it as int or float."""
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        kind = "an integer" if integer else "a number"
-        raise InputError(f"{key}: must be {kind} (got {type(value).__name__} {value!r})")
-    if integer and not isinstance(value, int):
-        if not float(value).is_integer():
-            raise InputError(f"{key}: must be an integer (got {value!r})")
-        value = int(value)
-    if not integer and not math.isfinite(value):
-        raise InputError(f"{key}: must be finite (got {value!r})")
-    if low is not None and (value < low or (low_open and value == low)):
-        op = ">" if low_open else ">="
-        raise InputError(f"{key}: must be {op} {low:g} (got {value!r})")
-    if high is not None and (value > high or (high_open and value == high)):
-        op = "<" if high_open else "<="
-        raise InputError(f"{key}: must be {op} {high:g} (got {value!r})")
-    return int(value) if integer else float(value)
-
-
 def _check_table(prefix: str, table: Any, fields: dict[str, tuple]) -> dict[str, Any]:
     """Validate one TOML table against its field schema; return the converted values."""
     if not isinstance(table, dict):
@@ -291,7 +270,7 @@ def _check_table(prefix: str, table: Any, fields: dict[str, tuple]) -> dict[str,
                 raise InputError(f"{full}: must be a string (got {value!r})")
             out[key] = value
         else:
-            out[key] = _check_number(full, value, integer=kind is int, low=low,
+            out[key] = check_number(full, value, integer=kind is int, low=low,
                                      low_open=low_open, high=high, high_open=high_open)
     return out
 

@@ -6,7 +6,9 @@ code 2, so the message must name the offending key or argument and the legal val
 
 from __future__ import annotations
 
+import math
 import sys
+from typing import Any
 
 
 class InputError(ValueError):
@@ -27,3 +29,63 @@ def print_error(exc: BaseException) -> None:
     several parts (or an OSError's) still takes one line.
     """
     print(f"error: {' '.join(str(exc).split())}", file=sys.stderr)
+
+
+def type_name(value: Any) -> str:
+    """TOML-style type name of a value, for error messages."""
+    if isinstance(value, bool):
+        return "boolean"
+    return {int: "integer", float: "float", str: "string", list: "array",
+            dict: "table"}.get(type(value), type(value).__name__)
+
+
+def short_repr(value: Any) -> str:
+    """repr of a value, cut to 60 characters, for error messages."""
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def check_number(key: str, value: Any, *, integer: bool = False, low: float | None = None,
+                 low_open: bool = False, high: float | None = None, high_open: bool = False,
+                 unit: str = "") -> Any:
+    """Check one number from a config file against its type and bounds.
+
+    Parameters
+    ----------
+    key : str
+        The key, as the error message names it (``geometry.balls``).
+    value : Any
+        The parsed value; booleans are rejected, integral floats accepted for integers.
+    integer : bool
+        Require an integer.
+    low, high : float, optional
+        Bounds; ``low_open``/``high_open`` make them strict.
+    unit : str
+        Unit shown after a bound in the message.
+
+    Returns
+    -------
+    int or float
+
+    Raises
+    ------
+    InputError
+        Naming the key and the legal range.
+    """
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        kind = "an integer" if integer else "a number"
+        raise InputError(f"{key}: must be {kind} (got {type_name(value)} {short_repr(value)})")
+    if integer and not isinstance(value, int):
+        if not math.isfinite(value) or not float(value).is_integer():
+            raise InputError(f"{key}: must be an integer (got {value!r})")
+        value = int(value)
+    if not integer and not math.isfinite(value):
+        raise InputError(f"{key}: must be finite (got {value!r})")
+    suffix = f" {unit}" if unit else ""
+    if low is not None and (value < low or (low_open and value == low)):
+        raise InputError(f"{key}: must be {'>' if low_open else '>='} {low:g}{suffix} "
+                         f"(got {value!r})")
+    if high is not None and (value > high or (high_open and value == high)):
+        raise InputError(f"{key}: must be {'<' if high_open else '<='} {high:g}{suffix} "
+                         f"(got {value!r})")
+    return int(value) if integer else float(value)
