@@ -3,22 +3,31 @@
 Usage::
 
     python -m baselines train --data DIR --model envelope|wdcnn --out RUN_DIR [--epochs N]
-        [--seed S] [--target label|fault_type] [--window 2048] [--hop 2048]
-        [--normalize none|zscore|rms] [--channels A,B] [--threads 1]
+        [--seed S] [--target label|fault_type] [--window 2048] [--hop 2048] [--train-hop 512]
+        [--keep-unstruck] [--normalize none|zscore|rms] [--channels A,B] [--threads 1]
     python -m baselines evaluate --model RUN_DIR --data DIR2 [--label-map fault_type|label]
         [--split all|train|val|test] [--channels A,B] [--out DIR]
     python -m baselines benchmark --data DIR --out DIR [--models envelope,wdcnn] [--epochs N]
-        [--seed S] [--window 2048] [--hop 2048] [--channels A,B]
+        [--seed S] [--window 2048] [--hop 2048] [--train-hop 512] [--keep-unstruck]
+        [--channels A,B]
 
-``train`` fits on the dataset's ``train`` split (``val`` is not used: no early stopping, a
-fixed number of epochs) and scores the ``test`` split; it writes ``RUN_DIR/model.pt``,
-``RUN_DIR/metrics.json`` and ``RUN_DIR/confusion.png``. ``evaluate`` scores a trained model
-on any dataset (default: all its records, every split — it is another dataset), resampling
-records whose ``fs_hz`` differs from the model's (``data.resampled_note`` in the metrics says
-so); it prints the metrics as JSON and, with ``--out``, writes ``metrics.json`` and
-``confusion.png`` there. ``--label-map fault_type`` scores the four classes normal, inner,
-outer, ball (a predicted label counts as its fault type); ``label`` scores full labels (labels
-the model never saw count as errors and are listed under ``unseen_labels``).
+``train`` fits on the windows of the dataset's ``train`` split, cut every ``--train-hop``
+samples (default a quarter window: overlapping windows as augmentation, as in Zhang et al.
+2017), keeps the weights of the epoch with the lowest loss on the ``val`` split's windows, and
+scores the ``test`` split's windows, cut every ``--hop`` samples. Ball-fault records of the
+train and val splits whose defect never struck a race (``strikes_inner + strikes_outer == 0``,
+known only for simulated data) are left out of training and validation unless
+``--keep-unstruck``: they carry no fault signature, so to a classifier their label is noise
+(the seed paper's point), and the model would learn to call healthy-looking records faulty. The test
+split is never filtered: such records are scored, and reported apart. ``train`` writes
+``RUN_DIR/model.pt``, ``RUN_DIR/metrics.json`` and ``RUN_DIR/confusion.png``. ``evaluate``
+scores a trained model on any dataset (default: all its records, every split — it is another
+dataset), resampling records whose ``fs_hz`` differs from the model's (``data.resampled_note``
+in the metrics says so); it prints the metrics as JSON and, with ``--out``, writes
+``metrics.json`` and ``confusion.png`` there. ``--label-map fault_type`` scores the four
+classes normal, inner, outer, ball (a predicted label counts as its fault type); ``label``
+scores full labels (labels the model never saw count as errors and are listed under
+``unseen_labels``).
 
 Headline metrics are **per record**: each record's prediction is the majority vote of its
 windows (windows of one record are not independent samples, so per-record scores are the
@@ -66,12 +75,18 @@ from baselines.data import (
     make_windows,
     resample_note,
 )
-from baselines.metrics import classification_metrics, majority_vote, write_confusion_png
+from baselines.metrics import (
+    classification_metrics,
+    majority_vote,
+    strike_masks,
+    write_confusion_png,
+)
 from baselines.models import (
     DEFAULT_NORMALIZE,
     DEFAULT_THREADS,
     MODEL_FILE,
     MODEL_KINDS,
+    Validation,
     load_model,
     make_model,
     save_model,
@@ -184,9 +199,33 @@ def _jsonable(obj: Any) -> Any:
 # --------------------------------------------------------------------------------------------
 # train / evaluate
 # --------------------------------------------------------------------------------------------
+def unstruck_records(meta) -> np.ndarray:
+    """Per record: a ball-fault record whose defect is known never to have struck a race."""
+    non_striking, _ = strike_masks(meta["fault_type"].to_numpy(),
+                                   meta["strikes_inner"].to_numpy(),
+                                   meta["strikes_outer"].to_numpy())
+    return non_striking
+
+
+def default_train_hop(window: int) -> int:
+    """Hop of the training windows when not given: a quarter window (at least 1 sample)."""
+    return max(window // 4, 1)
+
+
+def best_epoch(history: list[dict[str, Any]]) -> int | None:
+    """The epoch the validation loss chose, None when there was no validation."""
+    chosen = [h["epoch"] for h in history if h.get("best")]
+    return chosen[0] if chosen else None
+
+
 def fit_model(kind: str, train: WindowSet, target: str, *, epochs: int | None, seed: int,
-              threads: int = DEFAULT_THREADS, features: np.ndarray | None = None):
-    """A model of ``kind`` trained on the windows ``train`` (classes: those present)."""
+              threads: int = DEFAULT_THREADS, features: np.ndarray | None = None,
+              val: WindowSet | None = None, val_features: np.ndarray | None = None):
+    """A model of ``kind`` trained on the windows ``train`` (classes: those present).
+
+    ``val`` (optional): validation windows; the epoch with the lowest validation loss is kept
+    (windows of classes absent from ``train`` are left out of it).
+    """
     classes = class_names(train.labels(target), target)
     if not classes:
         raise InputError("train: no training windows")
@@ -194,7 +233,15 @@ def fit_model(kind: str, train: WindowSet, target: str, *, epochs: int | None, s
                        threads=threads)
     lookup = {c: i for i, c in enumerate(classes)}
     y = np.array([lookup[c] for c in train.labels(target)], dtype=np.int64)
-    model.fit(train, y, features=features)
+    validation = None
+    if val is not None and len(val):
+        known = np.array([c in lookup for c in val.records.meta[target]], dtype=bool)
+        if known.any():
+            vf = None if val_features is None else val_features[known[val.record_index]]
+            val = val.select_records(known)
+            validation = Validation(val, np.array([lookup[c] for c in val.labels(target)],
+                                                  dtype=np.int64), vf)
+    model.fit(train, y, features=features, val=validation)
     return model
 
 
@@ -203,10 +250,16 @@ def cmd_train(args: argparse.Namespace) -> int:
     normalize = args.normalize or DEFAULT_NORMALIZE[args.model]
     channels = _channels(args.channels)
     records = load_records(args.data, channels=channels)
+    _positive_int("--train-hop", args.train_hop)
+    train_hop = default_train_hop(args.window) if args.train_hop is None else args.train_hop
     windows = make_windows(records, window=args.window, hop=args.hop, normalize=normalize)
+    train_windows = make_windows(records, window=args.window, hop=train_hop,
+                                 normalize=normalize)
     split = windows.column("split") if len(windows) else np.zeros(0, dtype=object)
     rec_split = records.meta["split"].to_numpy()
-    train = windows.select_records(rec_split == "train")
+    observable = ~unstruck_records(records.meta) | args.keep_unstruck
+    train = train_windows.select_records((rec_split == "train") & observable)
+    val = windows.select_records((rec_split == "val") & observable)
     test = windows.select_records(rec_split == "test")
     if len(train) == 0:
         raise InputError(f"--data: {args.data} has no training windows (split 'train', "
@@ -215,11 +268,12 @@ def cmd_train(args: argparse.Namespace) -> int:
         raise InputError(f"--data: {args.data} has no records in split 'test'")
     t0 = time.perf_counter()
     model = fit_model(args.model, train, args.target, epochs=args.epochs, seed=args.seed,
-                      threads=args.threads)
+                      threads=args.threads, val=val)
     train_s = time.perf_counter() - t0
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    data_config = {"window": args.window, "hop": args.hop, "normalize": normalize,
+    data_config = {"window": args.window, "hop": args.hop, "train_hop": train_hop,
+                   "normalize": normalize,
                    "fs_hz": records.fs_hz, "target": args.target, "channels": channels,
                    "trained_on": str(args.data)}
     save_model(out / MODEL_FILE, model, data_config)
@@ -227,6 +281,9 @@ def cmd_train(args: argparse.Namespace) -> int:
     metrics.update({"split": "test", "model": {"kind": model.kind, "hparams": model.hparams,
                                               "classes": model.classes},
                     "data": test.metadata(), "train_windows": len(train),
+                    "val_windows": len(val), "best_epoch": best_epoch(model.history),
+                    "unstruck_left_out_of_training": int(np.sum(
+                        (rec_split != "test") & ~observable)),
                     "train_seconds": train_s,
                     "seconds_per_epoch": float(np.mean([h["seconds"]
                                                         for h in model.history]))})
@@ -311,29 +368,40 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
                                "tasks": {}}
     rows: list[tuple[str, str, dict[str, Any] | None, str]] = []
     out.mkdir(parents=True, exist_ok=True)
+    _positive_int("--train-hop", args.train_hop)
+    train_hop = default_train_hop(args.window) if args.train_hop is None else args.train_hop
+    observable = ~unstruck_records(meta) | args.keep_unstruck
     for kind in kinds:
         windows = make_windows(records, window=args.window, hop=args.hop,
                                normalize=DEFAULT_NORMALIZE[kind])
+        train_windows = make_windows(records, window=args.window, hop=train_hop,
+                                     normalize=DEFAULT_NORMALIZE[kind])
         probe = make_model(kind, ["x"], window=args.window)
         t0 = time.perf_counter()
         feats = probe.features(windows)  # computed once, subset per task
+        train_feats = probe.features(train_windows)
         feature_s = time.perf_counter() - t0
 
-        def run(train_mask, test_mask, kind=kind, windows=windows, feats=feats):
-            train = windows.select_records(train_mask)
+        def run(train_mask, test_mask, val_mask, kind=kind, windows=windows, feats=feats,
+                train_windows=train_windows, train_feats=train_feats):
+            train = train_windows.select_records(train_mask)
+            val = windows.select_records(val_mask)
             test = windows.select_records(test_mask)
             assert_disjoint_runs(train.records.meta, test.records.meta)
+            assert_disjoint_runs(val.records.meta, test.records.meta)
             if len(train) == 0 or len(test) == 0:
                 return None
             model = fit_model(kind, train, "label", epochs=args.epochs, seed=args.seed,
-                              features=feats[train_mask[windows.record_index]])
+                              features=train_feats[train_mask[train_windows.record_index]],
+                              val=val, val_features=feats[val_mask[windows.record_index]])
             proba = model.predict_proba(test, features=feats[test_mask[windows.record_index]])
             return score(test, proba, model.classes, "label", "label") | {
                 "train_windows": len(train), "test_windows": len(test),
                 "seconds_per_epoch": float(np.mean([h["seconds"] for h in model.history]))}
 
         # in-domain
-        m = run(rec_split == "train", rec_split == "test")
+        m = run((rec_split == "train") & observable, rec_split == "test",
+                (rec_split == "val") & observable)
         task = results["tasks"].setdefault("in_domain", {})
         task[kind] = m
         if m is not None:
@@ -352,7 +420,8 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
         else:
             folds = {}
             for k, name in enumerate(op_names):
-                fm = run((op_index != k) & (rec_split == "train"), op_index == k)
+                fm = run((op_index != k) & (rec_split == "train") & observable, op_index == k,
+                         (op_index != k) & (rec_split == "val") & observable)
                 folds[name] = fm
             done = {n: f for n, f in folds.items() if f is not None}
             mean = {key: (float(np.mean([f[key] for f in done.values()
@@ -434,6 +503,15 @@ def build_parser() -> argparse.ArgumentParser:
                        help=f"hop between windows [samples] (default {DEFAULT_HOP})")
         q.add_argument("--channels", default=None, help="comma-separated channels (default all)")
 
+    def train_hop_arg(q: argparse.ArgumentParser) -> None:
+        q.add_argument("--train-hop", type=int, default=None,
+                       help="hop between training windows [samples] (default window/4: "
+                            "overlapping windows as augmentation, Zhang et al. 2017)")
+        q.add_argument("--keep-unstruck", action="store_true",
+                       help="also train (and validate) on ball-fault records whose defect "
+                            "never struck a race (left out by default: they carry no fault "
+                            "signature, so their label is noise to a classifier)")
+
     t = sub.add_parser("train", help="train a model on the train split, score the test split")
     t.add_argument("--data", required=True, type=Path)
     t.add_argument("--model", required=True, choices=MODEL_KINDS)
@@ -442,10 +520,11 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--target", choices=LABEL_MAPS, default="label")
     t.add_argument("--normalize", choices=NORMALIZATIONS, default=None,
-                   help="per-window normalisation (default: rms for envelope, zscore for wdcnn)")
+                   help="per-window normalisation (default: rms for envelope, none for wdcnn)")
     t.add_argument("--threads", type=int, default=DEFAULT_THREADS)
     t.add_argument("--quiet", action="store_true")
     window_args(t)
+    train_hop_arg(t)
     t.set_defaults(func=cmd_train)
 
     e = sub.add_parser("evaluate", help="score a trained model on a dataset")
@@ -465,6 +544,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--seed", type=int, default=0)
     b.add_argument("--quiet", action="store_true")
     window_args(b)
+    train_hop_arg(b)
     b.set_defaults(func=cmd_benchmark)
     return p
 

@@ -25,13 +25,25 @@ and predictions on one machine.
     a wide first kernel (16 filters, kernel 64, stride 16, padding 24) then four blocks of
     small kernels (kernel 3: 32, 64, 64, 64 filters), each conv followed by batch norm, ReLU
     and max-pool 2; a 100-unit fully-connected layer and the output layer. Adam (lr 1e-3),
-    batch 64, 20 epochs. Default window normalisation ``zscore``.
+    batch 64, 20 epochs. Default window normalisation ``none``: raw windows, as Zhang et al.
+    fed them. On the demo dataset a per-window ``zscore`` or ``rms`` costs the network the
+    one cue that tells a struck ball pit from a healthy record, the impulses' level above a
+    fixed noise floor (accuracy_struck 0.84-0.97 over seeds 0-3 against 0.97 for every seed
+    raw). Train with ``--normalize zscore`` when the model is to be evaluated on data in other
+    units or from another sensor.
+
+Training (both): the windows of the ``train`` split (overlapping by default, ``--train-hop``);
+when validation windows are given, the weights of the epoch with the lowest validation loss
+are kept (:func:`_train`).
 """
 
 from __future__ import annotations
 
+import copy
+import math
 import os
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -46,8 +58,17 @@ from simcore.errors import InputError
 MODEL_FILE = "model.pt"
 MODEL_KINDS = ("envelope", "wdcnn")
 DEFAULT_THREADS = 1
-DEFAULT_NORMALIZE = {"envelope": "rms", "wdcnn": "zscore"}
+DEFAULT_NORMALIZE = {"envelope": "rms", "wdcnn": "none"}
 DEFAULT_EPOCHS = {"envelope": 150, "wdcnn": 20}
+
+
+@dataclass(frozen=True)
+class Validation:
+    """Validation windows, their class indices and (optionally) their precomputed features."""
+
+    windows: WindowSet
+    y: np.ndarray
+    features: np.ndarray | None = None
 
 
 def seed_everything(seed: int, threads: int = DEFAULT_THREADS) -> None:
@@ -59,10 +80,19 @@ def seed_everything(seed: int, threads: int = DEFAULT_THREADS) -> None:
 
 
 def _train(module: nn.Module, x: torch.Tensor, y: torch.Tensor, *, epochs: int,
-           batch_size: int, lr: float, weight_decay: float, seed: int) -> list[dict[str, float]]:
-    """Plain mini-batch Adam on cross-entropy; returns per-epoch loss and wall time."""
+           batch_size: int, lr: float, weight_decay: float, seed: int,
+           val: tuple[torch.Tensor, torch.Tensor] | None = None) -> list[dict[str, float]]:
+    """Mini-batch Adam on cross-entropy; returns per-epoch loss and wall time.
+
+    With ``val = (x_val, y_val)`` the validation loss is computed after every epoch and the
+    weights of the epoch with the lowest one (the earliest on ties) are restored at the end:
+    with a few dozen training records the last epoch is a matter of luck, and the val split is
+    there for that choice. ``history`` then holds ``val_loss``, ``val_accuracy`` and ``best``.
+    """
     if x.shape[0] == 0:
         raise InputError("train: no training windows")
+    use_val = val is not None and val[0].shape[0] > 0
+    best_loss, best_state, best_epoch = math.inf, None, 0
     gen = torch.Generator().manual_seed(int(seed))
     opt = torch.optim.Adam(module.parameters(), lr=lr, weight_decay=weight_decay)
     loss_fn = nn.CrossEntropyLoss()
@@ -82,8 +112,23 @@ def _train(module: nn.Module, x: torch.Tensor, y: torch.Tensor, *, epochs: int,
             loss.backward()
             opt.step()
             total += float(loss.detach()) * idx.numel()
-        history.append({"epoch": epoch + 1, "loss": total / n,
-                        "seconds": time.perf_counter() - t0})
+        entry = {"epoch": epoch + 1, "loss": total / n, "seconds": time.perf_counter() - t0}
+        if use_val:
+            module.eval()
+            with torch.no_grad():
+                logits = torch.cat([module(val[0][i:i + 512])
+                                    for i in range(0, val[0].shape[0], 512)])
+            val_loss = float(loss_fn(logits, val[1]))
+            entry["val_loss"] = val_loss
+            entry["val_accuracy"] = float((logits.argmax(dim=1) == val[1]).float().mean())
+            if val_loss < best_loss:
+                best_loss, best_epoch = val_loss, epoch + 1
+                best_state = copy.deepcopy(module.state_dict())
+        history.append(entry)
+    if best_state is not None:
+        module.load_state_dict(best_state)
+        for entry in history:
+            entry["best"] = entry["epoch"] == best_epoch
     module.eval()
     return history
 
@@ -161,9 +206,10 @@ class EnvelopeModel:
     def _standardise(self, X: np.ndarray) -> torch.Tensor:
         return torch.from_numpy(((X - self.mean) / self.std).astype(np.float32))
 
-    def fit(self, windows: WindowSet, y: np.ndarray, features: np.ndarray | None = None
-            ) -> EnvelopeModel:
-        """Train on the windows (``features``: precomputed :meth:`features`, optional)."""
+    def fit(self, windows: WindowSet, y: np.ndarray, features: np.ndarray | None = None,
+            val: Validation | None = None) -> EnvelopeModel:
+        """Train on the windows (``features``: precomputed :meth:`features`, optional;
+        ``val``: validation windows that choose the epoch, see :func:`_train`)."""
         h = self.hparams
         yt = _check_fit_input(windows, y, len(self.classes))
         X = self.features(windows) if features is None else features
@@ -172,9 +218,13 @@ class EnvelopeModel:
         self.std = np.where(sd > 1e-12, sd, 1.0)
         seed_everything(h["seed"], h["threads"])
         self.module = _MLP(X.shape[1], len(self.classes), h["hidden"])
+        val_t = None
+        if val is not None:
+            Xv = self.features(val.windows) if val.features is None else val.features
+            val_t = (self._standardise(Xv), torch.from_numpy(np.asarray(val.y, np.int64)))
         self.history = _train(self.module, self._standardise(X), yt, epochs=h["epochs"],
                               batch_size=h["batch_size"], lr=h["lr"],
-                              weight_decay=h["weight_decay"], seed=h["seed"])
+                              weight_decay=h["weight_decay"], seed=h["seed"], val=val_t)
         return self
 
     def predict_proba(self, windows: WindowSet, features: np.ndarray | None = None
@@ -268,16 +318,22 @@ class WDCNNModel:
         """The windows themselves (``(N, L)`` float32)."""
         return windows.array()
 
-    def fit(self, windows: WindowSet, y: np.ndarray, features: np.ndarray | None = None
-            ) -> WDCNNModel:
+    def fit(self, windows: WindowSet, y: np.ndarray, features: np.ndarray | None = None,
+            val: Validation | None = None) -> WDCNNModel:
+        """Train on the windows (``val``: validation windows that choose the epoch)."""
         h = self.hparams
         yt = _check_fit_input(windows, y, len(self.classes))
         X = self.features(windows) if features is None else features
         seed_everything(h["seed"], h["threads"])
         self.module = WDCNN(h["window"], len(self.classes))
+        val_t = None
+        if val is not None:
+            Xv = self.features(val.windows) if val.features is None else val.features
+            val_t = (torch.from_numpy(np.ascontiguousarray(Xv)),
+                     torch.from_numpy(np.asarray(val.y, np.int64)))
         self.history = _train(self.module, torch.from_numpy(np.ascontiguousarray(X)), yt,
                               epochs=h["epochs"], batch_size=h["batch_size"], lr=h["lr"],
-                              weight_decay=h["weight_decay"], seed=h["seed"])
+                              weight_decay=h["weight_decay"], seed=h["seed"], val=val_t)
         return self
 
     def predict_proba(self, windows: WindowSet, features: np.ndarray | None = None

@@ -43,8 +43,15 @@ top level
     diameter only. ``ball_orientation = "random"`` (default: pit direction uniform on the unit
     sphere in the ball frame and initial ball attitude a uniform random unit quaternion
     [w, x, y, z]) or ``{direction = [x, y, z], attitude = [w, x, y, z]}`` (fixed, for
-    reproduction; both are normalised, neither may be zero). ``outer_clock`` (CWRU clock
-    position 1-12, 6 = centre of the load zone): an integer (default 6), a list (uniform choice),
+    reproduction; both are normalised, neither may be zero). ``ball_on_track_fraction`` (in
+    [0, 1], default 0; only with ``"random"``): the share of ball records whose pit starts on
+    the ball's inner-race contact track (:func:`simcore.model.pit_direction_on_track`: random
+    attitude, random phase along the track), so that it strikes the races while the spin axis
+    holds; the others are placed at random and mostly never strike (a random pit meets a
+    track with probability about sin θ_d). Ball record k of the class is on the track when
+    ``floor((k + 1)·f) > floor(k·f)``: exact counts, spread evenly over the class.
+    ``outer_clock`` (CWRU clock position 1-12, 6 = centre of the load zone): an integer
+    (default 6), a list (uniform choice),
     ``{distribution = "cycle", values = [...]}`` or ``"random"`` (uniform on 1-12).
     ``inner_angle_deg``: angular position of the inner-race spall on the inner ring at t = 0,
     a spec in [0, 360) or ``"random"`` (the default, uniform on [0, 360)).
@@ -61,8 +68,20 @@ top level
     channel's RMS), absent for none; ``shaft_1x_amplitude`` (>= 0, default 0): amplitude of a
     once-per-revolution component, in each channel's own units (m, m/s or m/s²), either a number
     (only when all channels have the same unit, or 0) or a table ``{channel = amplitude}``;
+    ``noise_rms`` (>= 0, default 0, given like ``shaft_1x_amplitude``): white Gaussian
+    background noise of this fixed RMS in each channel's units, the sensor's noise floor and the
+    machine's broadband vibration, the same for every record whatever its fault (unlike
+    ``snr_db``, which scales with each record's own RMS);
     ``speed_fluctuation``: relative standard deviation of the shaft speed about its nominal value
     (in [0, 0.1], default 0).
+``[model]`` (optional) — dynamic-model options (:class:`simcore.model.ModelOptions`)
+    ``traction_law`` (``"niu2017"``, the default, or ``"coulomb"``), ``traction_max`` (μ_max, in
+    (0, 1], default 0.08), ``traction_saturation_speed_m_s`` (u_sat, in (0, 10] m/s, default
+    1.0, the seed paper's), ``race_damping_s_m`` (Hunt-Crossley λ of the ball-race contacts,
+    in [0, 10] s/m, default 0.5). The paper's u_sat = 1 m/s makes the traction very soft for a
+    small bearing at a few m/s of rolling speed; an EHL traction curve saturates at a
+    slide-to-roll ratio of a few per cent (u_sat about 0.1 m/s for CWRU's 6205 at 1797 rpm), at
+    about 25% more integration steps.
 ``[split]`` (optional; default :data:`datagen.schema.DEFAULT_SPLIT_FRACTIONS`, method hash)
     ``train``, ``val``, ``test`` (all three required when the section is given, each in [0, 1],
     summing to 1 within 1e-9), ``method = "hash"`` (default) or ``"quota"`` (see
@@ -148,7 +167,9 @@ from datagen.schema import (
 )
 from simcore.bearing import MATERIAL_PARTS, Bearing, bearing_from_dict, load_bearing, preset_names
 from simcore.errors import InputError, check_number, short_repr, type_name
+from simcore.model import TRACTION_LAWS, ModelOptions
 
+_MODEL_DEFAULTS = ModelOptions()
 #: Legal channel names and their units.
 CHANNEL_UNITS = {
     "housing_z_accel": "m/s^2", "housing_y_accel": "m/s^2",
@@ -179,14 +200,15 @@ SPLIT_METHODS = ("hash", "quota")
 SPLIT_STRATA = ("none", "fault_type", "label")
 SENSOR_MODELS = ("housing",)
 
-#: Uniforms drawn per record, whatever its class (slots 13-15 are reserved).
+#: Uniforms drawn per record, whatever its class (slots 14-15 are reserved).
 N_DRAWS = 16
 #: Slot of ``u`` read by each random field (see the module docstring).
 DRAW_SLOTS = {"operating_point": 0, "speed_rpm": 1, "axial_load_n": 2, "radial_load_n": 3,
               "diameter": 4, "depth": 5, "length": 6, "width": 7,
               "position": 8,        # outer clock, inner angle, or ball direction z
               "direction_phi": 9,   # ball direction azimuth
-              "attitude": 10}       # ball attitude: slots 10, 11, 12
+              "attitude": 10,       # ball attitude: slots 10, 11, 12
+              "track_phase": 13}    # on-track ball pit: phase along the contact track
 
 _NORMAL = statistics.NormalDist()
 _PLAIN_KEY = re.compile(r"[A-Za-z0-9_-]+")
@@ -564,6 +586,12 @@ class DefectConfig:
     ball_orientation: str | BallOrientation = "random"
     outer_clock: str | ValueSpec = Fixed(6)
     inner_angle_deg: str | ValueSpec = "random"
+    ball_on_track_fraction: float = 0.0
+
+    def on_track(self, k: int) -> bool:
+        """Whether ball record ``k`` of its class starts with its pit on the contact track."""
+        f = self.ball_on_track_fraction
+        return math.floor((k + 1) * f) > math.floor(k * f)
 
     def resolved(self) -> dict[str, Any]:
         out: dict[str, Any] = {}
@@ -582,6 +610,7 @@ class DefectConfig:
         out["outer_clock"] = clock if isinstance(clock, str) else clock.resolved()
         angle = self.inner_angle_deg
         out["inner_angle_deg"] = angle if isinstance(angle, str) else angle.resolved()
+        out["ball_on_track_fraction"] = self.ball_on_track_fraction
         return out
 
 
@@ -617,8 +646,8 @@ class Resonance:
 class SensorConfig:
     """The transfer path from the bearing housing to the sensor.
 
-    ``shaft_1x_amplitude`` holds ``(channel, amplitude)`` pairs, one per record channel, in
-    the channel's units; see :meth:`shaft_1x`.
+    ``shaft_1x_amplitude`` and ``noise_rms`` hold ``(channel, value)`` pairs, one per record
+    channel, in the channel's units; see :meth:`shaft_1x` and :meth:`noise`.
     """
 
     model: str = "housing"
@@ -626,15 +655,32 @@ class SensorConfig:
     snr_db: float | None = None
     shaft_1x_amplitude: tuple[tuple[str, float], ...] = ()
     speed_fluctuation: float = 0.0
+    noise_rms: tuple[tuple[str, float], ...] = ()
 
     def shaft_1x(self) -> dict[str, float]:
         return dict(self.shaft_1x_amplitude)
+
+    def noise(self) -> dict[str, float]:
+        return dict(self.noise_rms)
 
     def resolved(self) -> dict[str, Any]:
         return {"model": self.model,
                 "resonances": [dataclasses.asdict(r) for r in self.resonances],
                 "snr_db": self.snr_db, "shaft_1x_amplitude": self.shaft_1x(),
-                "speed_fluctuation": self.speed_fluctuation}
+                "speed_fluctuation": self.speed_fluctuation, "noise_rms": self.noise()}
+
+
+@dataclass(frozen=True)
+class ModelConfig:
+    """Options of the dynamic model (a subset of :class:`simcore.model.ModelOptions`)."""
+
+    traction_law: str = _MODEL_DEFAULTS.traction_law
+    traction_max: float = _MODEL_DEFAULTS.traction_max
+    traction_saturation_speed_m_s: float = _MODEL_DEFAULTS.traction_saturation_speed_m_s
+    race_damping_s_m: float = _MODEL_DEFAULTS.race_damping_s_m
+
+    def resolved(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
 
 
 @dataclass(frozen=True)
@@ -689,6 +735,7 @@ class DatasetConfig:
     split: SplitConfig
     defects: DefectConfig | None = None
     description: str = ""
+    model: ModelConfig = ModelConfig()
     origin: str = field(default="<dict>", compare=False)
     given: dict[str, Any] = field(default_factory=dict, compare=False, repr=False)
 
@@ -712,6 +759,7 @@ class DatasetConfig:
             out["defects"] = self.defects.resolved()
         out["record"] = self.record.resolved()
         out["sensor"] = self.sensor.resolved()
+        out["model"] = self.model.resolved()
         out["split"] = self.split.resolved()
         return out
 
@@ -725,7 +773,7 @@ class DatasetConfig:
 # Section parsers
 # --------------------------------------------------------------------------------------------
 _TOP_KEYS = ("name", "description", "seed", "shard_size", "bearing", "operating", "classes",
-             "defects", "record", "sensor", "split")
+             "defects", "record", "sensor", "model", "split")
 _BEARING_INLINE = ("name", "source", "geometry", "material", "cage", "housing")
 _BEARING_KEYS = ("preset", "path", *_BEARING_INLINE, "contact_angle_deg")
 _OPERATING_VALUES = ("speed_rpm", "axial_load_n", "radial_load_n")
@@ -733,9 +781,10 @@ _OPERATING_KEYS = (*_OPERATING_VALUES, "points", "point_choice")
 _POINT_KEYS = (*_OPERATING_VALUES, "contact_angle_deg")
 _SIZE_BASES = ("diameter", "depth", "length", "width")
 _DEFECT_KEYS = (*(f"{b}_{u}" for b in _SIZE_BASES for u in ("m", "in")), "ball_orientation",
-                "outer_clock", "inner_angle_deg")
+                "ball_on_track_fraction", "outer_clock", "inner_angle_deg")
 _RECORD_KEYS = ("duration_s", "settle_s", "fs_hz", "channels")
-_SENSOR_KEYS = ("model", "resonances", "snr_db", "shaft_1x_amplitude", "speed_fluctuation")
+_SENSOR_KEYS = ("model", "resonances", "snr_db", "shaft_1x_amplitude", "noise_rms",
+                "speed_fluctuation")
 _RESONANCE_KEYS = ("frequency_hz", "damping_ratio", "gain")
 _SPLIT_KEYS = (*SPLITS, "method", "stratify")
 _ANGLE_BOUNDS = {"low": 0.0, "high": 60.0, "high_open": True}
@@ -916,7 +965,12 @@ def _parse_defects(value: Any, bearing: Bearing) -> DefectConfig:
     else:
         angle = _value_spec("defects.inner_angle_deg", angle_value, low=0.0, high=360.0,
                             high_open=True, unit="deg")
-    return DefectConfig(diameter, depth, length, width, orientation, clock, angle)
+    fraction = float(check_number("defects.ball_on_track_fraction",
+                                  table.get("ball_on_track_fraction", 0.0), low=0.0, high=1.0))
+    if fraction > 0.0 and orientation != "random":
+        raise InputError("defects.ball_on_track_fraction: only with ball_orientation = "
+                         f"\"random\" (a fixed orientation places every pit; got {fraction!r})")
+    return DefectConfig(diameter, depth, length, width, orientation, clock, angle, fraction)
 
 
 def _parse_record(value: Any) -> RecordConfig:
@@ -972,25 +1026,46 @@ def _parse_sensor(value: Any, record: RecordConfig) -> SensorConfig:
     if snr is not None:
         snr = check_number("sensor.snr_db", snr, low=SNR_RANGE_DB[0], high=SNR_RANGE_DB[1],
                            unit="dB")
-    amplitude = table.get("shaft_1x_amplitude", 0.0)
-    key = "sensor.shaft_1x_amplitude"
-    if isinstance(amplitude, dict):
-        for name in amplitude:
+    shaft = _per_channel("sensor.shaft_1x_amplitude", table.get("shaft_1x_amplitude", 0.0),
+                         record)
+    noise = _per_channel("sensor.noise_rms", table.get("noise_rms", 0.0), record)
+    fluctuation = check_number("sensor.speed_fluctuation", table.get("speed_fluctuation", 0.0),
+                               low=0.0, high=MAX_SPEED_FLUCTUATION)
+    return SensorConfig(model, tuple(resonances), snr, shaft, fluctuation, noise)
+
+
+def _per_channel(key: str, value: Any, record: RecordConfig) -> tuple[tuple[str, float], ...]:
+    """A non-negative quantity in each channel's units: one number or ``{channel = value}``."""
+    if isinstance(value, dict):
+        for name in value:
             if name not in record.channels:
                 raise InputError(f"{_join(key, name)}: not one of record.channels (legal keys: "
                                  f"{', '.join(record.channels)})")
-        shaft = tuple((ch, check_number(f"{key}.{ch}", amplitude.get(ch, 0.0), low=0.0))
-                      for ch in record.channels)
-    else:
-        number = check_number(key, amplitude, low=0.0)
-        units = sorted({CHANNEL_UNITS[ch] for ch in record.channels})
-        if number != 0.0 and len(units) > 1:
-            raise InputError(f"{key}: a single number is ambiguous for channels in different "
-                             f"units ({', '.join(units)}); give a table {{channel = amplitude}}")
-        shaft = tuple((ch, number) for ch in record.channels)
-    fluctuation = check_number("sensor.speed_fluctuation", table.get("speed_fluctuation", 0.0),
-                               low=0.0, high=MAX_SPEED_FLUCTUATION)
-    return SensorConfig(model, tuple(resonances), snr, shaft, fluctuation)
+        return tuple((ch, check_number(f"{key}.{ch}", value.get(ch, 0.0), low=0.0))
+                     for ch in record.channels)
+    number = check_number(key, value, low=0.0)
+    units = sorted({CHANNEL_UNITS[ch] for ch in record.channels})
+    if number != 0.0 and len(units) > 1:
+        raise InputError(f"{key}: a single number is ambiguous for channels in different "
+                         f"units ({', '.join(units)}); give a table {{channel = value}}")
+    return tuple((ch, number) for ch in record.channels)
+
+
+def _parse_model(value: Any) -> ModelConfig:
+    table = _table("model", value, tuple(f.name for f in dataclasses.fields(ModelConfig)))
+    d = ModelConfig()
+    law = _string("model.traction_law", table.get("traction_law", d.traction_law),
+                  tuple(TRACTION_LAWS))
+    mu = check_number("model.traction_max", table.get("traction_max", d.traction_max),
+                      low=0.0, low_open=True, high=1.0)
+    u_sat = check_number("model.traction_saturation_speed_m_s",
+                         table.get("traction_saturation_speed_m_s",
+                                   d.traction_saturation_speed_m_s),
+                         low=0.0, low_open=True, high=10.0, unit="m/s")
+    damping = check_number("model.race_damping_s_m",
+                           table.get("race_damping_s_m", d.race_damping_s_m),
+                           low=0.0, high=10.0, unit="s/m")
+    return ModelConfig(law, float(mu), float(u_sat), float(damping))
 
 
 def _parse_split(value: Any) -> SplitConfig:
@@ -1030,10 +1105,11 @@ def _parse(data: Any, origin: str, base_dir: Path) -> DatasetConfig:
                              f"{classes[faulty[0]]} needs defect sizes)")
     record = _parse_record(_require("", data, "record", "table"))
     sensor = _parse_sensor(data.get("sensor", {}), record)
+    model = _parse_model(data.get("model", {}))
     split = _parse_split(data["split"]) if "split" in data else SplitConfig()
     return DatasetConfig(name=name, description=description, seed=seed, shard_size=shard_size,
                          bearing=bearing, operating=operating, classes=classes, defects=defects,
-                         record=record, sensor=sensor, split=split, origin=origin,
+                         record=record, sensor=sensor, split=split, model=model, origin=origin,
                          given=copy.deepcopy(data))
 
 
@@ -1131,6 +1207,10 @@ class RecordSpec:
     shaft_1x_amplitude : dict
         ``{channel: amplitude}`` in each channel's units.
     speed_fluctuation : float
+    noise_rms : dict
+        ``{channel: background-noise RMS}`` in each channel's units.
+    model_options : dict
+        Keyword arguments of :class:`simcore.model.ModelOptions` (the ``[model]`` section).
     seed : int
         Non-negative int64 for the simulation's own noise.
     """
@@ -1162,6 +1242,8 @@ class RecordSpec:
     shaft_1x_amplitude: dict[str, float]
     speed_fluctuation: float
     seed: int
+    noise_rms: dict[str, float] = dataclasses.field(default_factory=dict)
+    model_options: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-able dict of every field."""
@@ -1218,11 +1300,16 @@ def _defect(config: DatasetConfig, fault_type: str, u: list[float], k: int
     s = DRAW_SLOTS
     diameter = d.diameter.metres.draw(u[s["diameter"]], k)
     if fault_type == "ball":
+        a = s["attitude"]
         if isinstance(d.ball_orientation, BallOrientation):
             orientation = {"direction": list(d.ball_orientation.direction),
                            "attitude": list(d.ball_orientation.attitude)}
+        elif d.on_track(k):
+            # The direction needs the record's quasi-static solution: the runner resolves it.
+            orientation = {"placement": "on_track", "race": "inner",
+                           "track_phase_rad": 2.0 * math.pi * u[s["track_phase"]],
+                           "attitude": _random_quaternion(u[a], u[a + 1], u[a + 2])}
         else:
-            a = s["attitude"]
             orientation = {
                 "direction": _random_direction(u[s["position"]], u[s["direction_phi"]]),
                 "attitude": _random_quaternion(u[a], u[a + 1], u[a + 2])}
@@ -1285,6 +1372,7 @@ def make_plan(config: DatasetConfig) -> list[RecordSpec]:
             settle_s=rec.settle_s, channels=rec.channels, sensor_model=sensor.model,
             resonances=sensor.resonances, snr_db=sensor.snr_db,
             shaft_1x_amplitude=sensor.shaft_1x(), speed_fluctuation=sensor.speed_fluctuation,
+            noise_rms=sensor.noise(), model_options=config.model.resolved(),
             seed=_record_seed(sequence)))
     splits = split_runs(config.split, config.seed, run_ids,
                         [(row["fault_type"], row["label"]) for row in rows])

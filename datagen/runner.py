@@ -9,7 +9,10 @@ One record
     One independent :func:`simcore.simulate.simulate` run built from its
     :class:`~datagen.config.RecordSpec` alone (:func:`simulate_record`): the bearing at the
     record's contact angle, ``OperatingPoint(speed, axial, radial)``, and its fault (normal:
-    none; ball: ``BallDefect(ball=0, diameter, direction, attitude)``; inner: a ``RaceSpall`` at
+    none; ball: ``BallDefect(ball=0, diameter, direction, attitude)``, the direction of an
+    on-track pit resolved from the record's quasi-static solution by
+    :func:`simcore.model.pit_direction_on_track` and written into the row's
+    ``defect_orientation``; inner: a ``RaceSpall`` at
     the spec's ``angle_deg``; outer: at ``clock_to_azimuth_deg(clock)``; size and depth from the
     spec). Each output channel then goes through the sensor path (:mod:`datagen.sensor`, seeded
     with the record's seed). Nothing depends on the worker, the backend or any global RNG, so
@@ -84,6 +87,7 @@ from datagen.schema import (
     FAILURE_SCHEMA,
     class_map,
     failure_row,
+    orientation_json,
     package_version,
     to_failure_table,
     to_record_table,
@@ -98,7 +102,15 @@ from datagen.shards import (
     write_shard,
 )
 from simcore.errors import InputError
-from simcore.model import BallDefect, OperatingPoint, RaceSpall, clock_to_azimuth_deg
+from simcore.model import (
+    BallDefect,
+    ModelOptions,
+    OperatingPoint,
+    RaceSpall,
+    clock_to_azimuth_deg,
+    pit_direction_on_track,
+)
+from simcore.quasistatic import solve_quasistatic
 from simcore.simulate import DEFAULT_RTOL, simulate, summarise
 
 EXIT_USAGE = 2
@@ -141,6 +153,14 @@ def record_inputs(spec: RecordSpec, bearing_spec: BearingSpec) -> dict[str, Any]
                                float(spec.radial_load_n))
     ball_defect = race_spall = None
     orient = spec.defect_orientation
+    if spec.fault_type == "ball" and orient.get("placement") == "on_track":
+        qs = solve_quasistatic(bearing, operating.speed_rpm, operating.axial_load_n,
+                               operating.radial_load_n,
+                               race_control=ModelOptions(**spec.model_options).race_control)
+        direction = pit_direction_on_track(qs, bearing, 0, orient["race"],
+                                           float(orient["track_phase_rad"]),
+                                           tuple(orient["attitude"]))
+        orient = {**orient, "direction": list(direction)}
     if spec.fault_type == "ball":
         ball_defect = BallDefect(ball=0, diameter_m=spec.defect_diameter_m,
                                  direction=tuple(orient["direction"]),
@@ -152,7 +172,7 @@ def record_inputs(spec: RecordSpec, bearing_spec: BearingSpec) -> dict[str, Any]
                                length_m=spec.defect_length_m, width_m=spec.defect_width_m,
                                depth_m=spec.defect_depth_m)
     return {"bearing": bearing, "operating": operating, "ball_defect": ball_defect,
-            "race_spall": race_spall}
+            "race_spall": race_spall, "orientation": orient}
 
 
 def simulate_record(spec: RecordSpec, bearing_spec: BearingSpec, rtol: float
@@ -167,10 +187,12 @@ def simulate_record(spec: RecordSpec, bearing_spec: BearingSpec, rtol: float
     inputs = record_inputs(spec, bearing_spec)
     result = simulate(inputs["bearing"], inputs["operating"], duration_s=spec.duration_s,
                       settle_s=spec.settle_s, fs_hz=spec.fs_hz, rtol=rtol,
-                      ball_defect=inputs["ball_defect"], race_spall=inputs["race_spall"])
+                      ball_defect=inputs["ball_defect"], race_spall=inputs["race_spall"],
+                      options=ModelOptions(**spec.model_options))
     if result.status != "SUCCESS":
         raise RuntimeError(f"simulation status {result.status}: {result.message}")
     summary = summarise(result, inputs["bearing"], inputs["operating"])
+    summary["defect_orientation"] = inputs["orientation"]
     raw = {ch: np.asarray(result.channel(SIMCORE_CHANNELS[ch]), dtype=np.float64)
            for ch in spec.channels}
     for ch, values in raw.items():
@@ -189,7 +211,9 @@ def record_rows(spec: RecordSpec, signals: dict[str, np.ndarray], summary: dict[
             "record_id": spec.channel_record_id(ch) if several else spec.record_id,
             "run_id": spec.run_id, "split": spec.split, "label": spec.label,
             "fault_type": spec.fault_type, "defect_diameter_m": spec.defect_diameter_m,
-            "defect_orientation": spec.orientation_json(), "speed_rpm": spec.speed_rpm,
+            "defect_orientation": orientation_json(
+                **summary.get("defect_orientation", spec.defect_orientation)),
+            "speed_rpm": spec.speed_rpm,
             "axial_load_n": spec.axial_load_n, "radial_load_n": spec.radial_load_n,
             "contact_angle_deg": spec.contact_angle_deg, "load_hp": math.nan,
             "fs_hz": spec.fs_hz, "channel": ch,
@@ -223,7 +247,7 @@ def produce_record(spec: RecordSpec, bearing_spec: BearingSpec, version: str
                 raw, fs_hz=spec.fs_hz, speed_rpm=spec.speed_rpm, seed=spec.seed,
                 resonances=spec.resonances, snr_db=spec.snr_db,
                 shaft_1x_amplitude=spec.shaft_1x_amplitude,
-                speed_fluctuation=spec.speed_fluctuation)
+                speed_fluctuation=spec.speed_fluctuation, noise_rms=spec.noise_rms)
             rows = record_rows(spec, signals, summary, version)
             return {"index": spec.index, "rows": rows, "failure": None, "rtol": rtol,
                     "attempts": attempt, "wall_s": time.perf_counter() - start}

@@ -8,6 +8,7 @@ whatever the config enables (so switching one stage on or off never changes the 
     w   = rng.standard_normal(n)            # speed-fluctuation process
     phi = rng.random()                      # 1x phase, 2*pi*phi
     e_c = rng.standard_normal(n)            # sensor noise, one draw per channel, in order
+    b_c = rng.standard_normal(n)            # background noise, one draw per channel, in order
 
 Stages, in this order:
 
@@ -35,6 +36,10 @@ Stages, in this order:
    line in the spectrum has amplitude ``A``.
 4. **Sensor noise**: white Gaussian noise of standard deviation ``rms(s) / 10^(snr_db / 20)``,
    where ``s`` is the channel after stages 1-3 (SNR relative to the signal's RMS, in dB).
+5. **Background noise**: white Gaussian noise of the channel's fixed standard deviation
+   (config ``sensor.noise_rms``, in the channel's unit), the same level for every record: the
+   noise floor a healthy record's small events hide in, which a level relative to each
+   record's own RMS (stage 4) cannot give.
 
 The result is float64; the runner stores it as float32.
 """
@@ -117,7 +122,8 @@ def speed_warp(signal: np.ndarray, fs_hz: float, tau: np.ndarray) -> np.ndarray:
 def apply_sensor(channels: Mapping[str, np.ndarray], *, fs_hz: float, speed_rpm: float,
                  seed: int, resonances: Sequence = (), snr_db: float | None = None,
                  shaft_1x_amplitude: Mapping[str, float] | None = None,
-                 speed_fluctuation: float = 0.0) -> dict[str, np.ndarray]:
+                 speed_fluctuation: float = 0.0,
+                 noise_rms: Mapping[str, float] | None = None) -> dict[str, np.ndarray]:
     """The sensor path applied to the channels of one record (see the module docstring).
 
     Parameters
@@ -138,6 +144,8 @@ def apply_sensor(channels: Mapping[str, np.ndarray], *, fs_hz: float, speed_rpm:
         ``{channel: amplitude}`` in the channel's unit (missing: 0).
     speed_fluctuation : float
         Relative standard deviation of the shaft speed [-].
+    noise_rms : mapping, optional
+        ``{channel: RMS}`` of the background noise in the channel's unit (missing: 0).
 
     Returns
     -------
@@ -154,11 +162,13 @@ def apply_sensor(channels: Mapping[str, np.ndarray], *, fs_hz: float, speed_rpm:
     white = rng.standard_normal(n)
     phase = 2.0 * math.pi * rng.random()
     noises = [rng.standard_normal(n) for _ in names]
+    backgrounds = [rng.standard_normal(n) for _ in names]
+    floors = dict(noise_rms or {})
     eps = speed_profile(white, fs_hz, speed_fluctuation)
     tau = warped_time(eps, fs_hz) if n else np.zeros(0)
     out: dict[str, np.ndarray] = {}
     shaft_hz = speed_rpm / 60.0
-    for name, noise in zip(names, noises, strict=True):
+    for name, noise, background in zip(names, noises, backgrounds, strict=True):
         y = np.asarray(channels[name], dtype=np.float64)
         if speed_fluctuation > 0.0:
             y = speed_warp(y, fs_hz, tau)
@@ -172,5 +182,8 @@ def apply_sensor(channels: Mapping[str, np.ndarray], *, fs_hz: float, speed_rpm:
         if snr_db is not None and n:
             rms = math.sqrt(float(np.mean(y * y)))
             y += noise * (rms / 10.0 ** (snr_db / 20.0))
+        floor = float(floors.get(name, 0.0))
+        if floor:
+            y += floor * background
         out[name] = y
     return out

@@ -216,6 +216,54 @@ def pit_direction_at_contact(quasistatic: QuasiStaticResult, bearing: Bearing, b
     return (vx / n, -vr / n * math.sin(psi), vr / n * math.cos(psi))
 
 
+def pit_direction_on_track(quasistatic: QuasiStaticResult, bearing: Bearing, ball: int,
+                           race: str, phase_rad: float,
+                           attitude: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+                           ) -> tuple[float, float, float]:
+    """Ball-frame pit direction that puts the pit on ``race``'s contact track at t = 0.
+
+    The contact track is the circle of ball surface points that the spin carries through the
+    contact with ``race``: the t = 0 contact direction (:func:`pit_direction_at_contact`)
+    turned by ``phase_rad`` about the ball's spin axis relative to the cage (at the
+    race-control attitude angle β from the bearing axis, tilted outwards). ``phase_rad = 0``
+    puts the pit on the contact itself. The result is expressed in the ball frame of the
+    initial ``attitude`` (w, x, y, z, body -> inertial), as :class:`BallDefect` takes it.
+    Whether the pit stays on the track depends on how the spin axis moves afterwards, which is
+    the dynamic model's business.
+
+    Parameters
+    ----------
+    quasistatic : QuasiStaticResult
+        The quasi-static solution the dynamic run starts from.
+    bearing : Bearing
+    ball : int
+        Ball index, from 0.
+    race : {"inner", "outer"}
+    phase_rad : float
+        Position along the track [rad].
+    attitude : tuple of 4 floats
+        Initial ball attitude quaternion [-]; need not be normalised.
+
+    Returns
+    -------
+    tuple of 3 floats
+        Unit vector from the ball centre to the pit centre, ball-fixed frame [-].
+    """
+    q = np.asarray(attitude, dtype=float)
+    if q.shape != (4,) or not np.isfinite(q).all() or np.linalg.norm(q) == 0:
+        raise InputError(f"ball defect attitude: must be a non-zero quaternion (got {attitude!r})")
+    q = q / np.linalg.norm(q)
+    d = np.asarray(pit_direction_at_contact(quasistatic, bearing, ball, race))
+    psi = quasistatic.azimuth_rad[ball]
+    beta = quasistatic.kinematics.attitude_angle_rad[ball]
+    e_r = np.array([0.0, -math.sin(psi), math.cos(psi)])
+    axis = -math.cos(beta) * np.array([1.0, 0.0, 0.0]) + math.sin(beta) * e_r
+    # Rodrigues: turn d about the unit spin axis by phase_rad.
+    c, s = math.cos(phase_rad), math.sin(phase_rad)
+    d = d * c + np.cross(axis, d) * s + axis * float(axis @ d) * (1.0 - c)
+    return tuple(float(v) for v in K.rotate_to_body(q, d[0], d[1], d[2]))
+
+
 @dataclass(frozen=True)
 class CageGeometry:
     """Estimated cage ring dimensions [m], mass [kg] and inertia [kg·m²]."""

@@ -362,3 +362,44 @@ def test_benchmark_writes_table(synth, tmp_path):
     ball = res["tasks"]["ball_detectability"]["envelope"]
     assert ball["n_non_striking_ball"] == len(OPS) and ball["n_striking_ball"] == len(OPS)
     assert (out / "confusion_in_domain_envelope.png").is_file()
+
+
+def test_unstruck_ball_records_stay_out_of_training_only(synth, trained, tmp_path):
+    """Ball runs that never struck (run 3 of every operating point in train; run 7 in test)
+    are left out of training by default, kept with --keep-unstruck, and always scored."""
+    default = json.loads((trained["envelope"] / "metrics.json").read_text())
+    assert default["unstruck_left_out_of_training"] == len(OPS)
+    out = tmp_path / "keep"
+    assert cli.main(["train", "--data", str(synth), "--model", "envelope", "--out", str(out),
+                     "--seed", "3", "--quiet", "--keep-unstruck"]) == 0
+    kept = json.loads((out / "metrics.json").read_text())
+    assert kept["unstruck_left_out_of_training"] == 0
+    per_record = (RECORD_SAMPLES - 2048) // 512 + 1  # training windows: default hop 2048/4
+    assert kept["train_windows"] - default["train_windows"] == len(OPS) * per_record
+    # The test split is the same either way.
+    assert kept["n"] == default["n"] and kept["n_non_striking_ball"] == len(OPS)
+
+
+def test_validation_keeps_the_epoch_with_the_lowest_val_loss():
+    """_train restores the weights of the best validation epoch: scoring the validation set
+    with the returned module reproduces the lowest val_loss in the history."""
+    import torch
+
+    from baselines.models import _train
+    gen = torch.Generator().manual_seed(0)
+    x = torch.randn(64, 3, generator=gen)
+    y = (x[:, 0] > 0).long()
+    xv = torch.randn(32, 3, generator=gen)
+    yv = (xv[:, 0] > 0).long()
+    yv[:8] = 1 - yv[:8]  # label noise, so that the val loss turns up again as training goes on
+    torch.manual_seed(0)
+    module = torch.nn.Sequential(torch.nn.Linear(3, 32), torch.nn.ReLU(), torch.nn.Linear(32, 2))
+    history = _train(module, x, y, epochs=60, batch_size=16, lr=3e-2, weight_decay=0.0, seed=0,
+                     val=(xv, yv))
+    losses = [h["val_loss"] for h in history]
+    best = [h["epoch"] for h in history if h["best"]]
+    assert len(best) == 1 and losses[best[0] - 1] == min(losses)
+    assert best[0] < len(history)  # the case is built so that the last epoch is not the best
+    with torch.no_grad():
+        again = float(torch.nn.functional.cross_entropy(module(xv), yv))
+    assert again == pytest.approx(min(losses), rel=1e-6)

@@ -185,19 +185,25 @@ def test_demo_preset(presets):
     summary = plan_summary(plan)
     assert config.bearing.bearing.name == "cwru_6205_de" and config.seed == 2026
     assert config.shard_size == 8 and config.record.fs_hz == 12000.0
-    assert (config.record.duration_s, config.record.settle_s) == (0.25, 0.05)
+    assert (config.record.duration_s, config.record.settle_s) == (0.52, 0.05)
+    # Three whole 2048-sample windows per record.
+    assert config.record.samples // 2048 == 3
     assert config.split.fractions == {"train": 0.5, "val": 0.25, "test": 0.25}
     assert set(summary["fault_type"]) == set(FAULT_TYPES)
-    # Budget: <= 3 min on 2 cores at 0.3 simulated s per CPU s needs well under 108 s simulated.
-    assert summary["simulated_s"] <= 20.0
-    # Quota per fault type: every class appears in every split, 4/2/2.
-    for split, n in (("train", 4), ("val", 2), ("test", 2)):
+    # Budget: <= 4 min on 2 cores at 0.24 simulated s per CPU s: under 115 s simulated.
+    assert summary["simulated_s"] <= 115.0
+    # Quota per fault type: every class appears in every split, 20/10/10.
+    for split, n in (("train", 20), ("val", 10), ("test", 10)):
         assert summary["split_fault_type"][split] == {ft: n for ft in FAULT_TYPES}
-    assert {r.label for r in plan if r.fault_type == "outer"} <= {"OR007@6", "OR014@6",
-                                                                  "OR021@6"}
+    assert {r.label for r in plan} == {"Normal", "IR014", "OR014@6", "B014"}
     assert all(300.0 <= r.radial_load_n <= 600.0 and r.axial_load_n == 0.0 for r in plan)
     assert [m.frequency_hz for m in config.sensor.resonances] == [3000.0]
-    assert config.sensor.snr_db == 20.0
+    assert config.sensor.snr_db == 20.0 and config.sensor.noise() == {"housing_z_accel": 0.05}
+    assert config.model.traction_saturation_speed_m_s == 0.1
+    # Three in four ball records start on the contact track: exactly 30 of 40.
+    ball = [r for r in plan if r.fault_type == "ball"]
+    on_track = [r for r in ball if r.defect_orientation.get("placement") == "on_track"]
+    assert len(on_track) == 30 and len(ball) == 40
 
 
 def test_cwru_like_preset_is_balanced(presets):
@@ -461,14 +467,17 @@ def test_minimal_config_gets_every_default():
                            "channels": ["housing_z_accel"]}
     assert r["sensor"] == {"model": "housing", "resonances": [], "snr_db": None,
                            "shaft_1x_amplitude": {"housing_z_accel": 0.0},
-                           "speed_fluctuation": 0.0}
+                           "noise_rms": {"housing_z_accel": 0.0}, "speed_fluctuation": 0.0}
+    # The model defaults are the seed paper's (Eq. 18 with mu_max 0.08, u_sat 1 m/s).
+    assert r["model"] == {"traction_law": "niu2017", "traction_max": 0.08,
+                          "traction_saturation_speed_m_s": 1.0, "race_damping_s_m": 0.5}
     assert r["split"] == {"train": 0.7, "val": 0.15, "test": 0.15, "method": "hash",
                           "stratify": "none"}
     assert r["bearing"]["name"] == "niu2017" and r["bearing"]["contact_angle_deg"] == 20.0
     defects = config_from_dict(base()).resolved()["defects"]
     assert defects == {"diameter_in": [0.007, 0.014], "depth_in": 0.011, "length_m": "diameter",
                        "width_m": "diameter", "ball_orientation": "random", "outer_clock": 6,
-                       "inner_angle_deg": "random"}
+                       "inner_angle_deg": "random", "ball_on_track_fraction": 0.0}
 
 
 def test_inline_and_path_bearings_equal_the_preset(tmp_path):
@@ -627,6 +636,11 @@ BAD = [
     ("short attitude", S("defects", "ball_orientation", {"direction": [0, 0, 1],
                                                         "attitude": [1, 0, 0]}),
      "defects.ball_orientation.attitude"),
+    ("on-track fraction above 1", S("defects", "ball_on_track_fraction", 1.5),
+     "defects.ball_on_track_fraction"),
+    ("on-track fraction with a fixed orientation",
+     both(S("defects", "ball_orientation", {"direction": [0, 0, 1], "attitude": [1, 0, 0, 0]}),
+          S("defects", "ball_on_track_fraction", 0.5)), "defects.ball_on_track_fraction"),
     ("fault class without defects", D("defects"), "defects"),
     ("bad channel name", S("record", "channels", ["housing_z_accel", "shaft_x"]),
      "record.channels[1]"),
@@ -655,6 +669,14 @@ BAD = [
      "sensor.shaft_1x_amplitude"),
     ("1x amplitude unknown channel", S("sensor", "shaft_1x_amplitude", {"housing_z_vel": 1.0}),
      "sensor.shaft_1x_amplitude.housing_z_vel"),
+    ("negative noise floor", S("sensor", "noise_rms", -0.1), "sensor.noise_rms"),
+    ("noise floor ambiguous", both(S("record", "channels", ["housing_z_accel",
+                                                            "housing_z_disp"]),
+                                   S("sensor", "noise_rms", 0.1)), "sensor.noise_rms"),
+    ("unknown traction law", S("model", {"traction_law": "stribeck"}), "model.traction_law"),
+    ("zero saturation speed", S("model", {"traction_saturation_speed_m_s": 0.0}),
+     "model.traction_saturation_speed_m_s"),
+    ("unknown model key", S("model", {"strips": 7}), "model.strips"),
     ("split sum", S("split", "test", 0.3), "split"),
     ("negative split fraction", S("split", {"train": 0.75, "val": -0.25, "test": 0.5}),
      "split.val"),
@@ -718,3 +740,33 @@ def test_newline_in_a_key_stays_on_one_line():
     with pytest.raises(InputError) as info:
         config_from_dict(data)
     assert "\n" not in str(info.value) and "sensor." in str(info.value)
+
+
+def test_on_track_share_is_exact_and_spread():
+    """``ball_on_track_fraction``: floor((k+1)f) > floor(kf) puts exactly round-down(n·f) of n
+    ball records on the track, never two off-track records more than 1/(1-f) apart."""
+    plan = plan_of(base(classes={"ball": 40}, defects={"diameter_in": 0.014,
+                                                       "ball_on_track_fraction": 0.75}))
+    flags = [r.defect_orientation.get("placement") == "on_track" for r in plan]
+    assert sum(flags) == 30
+    assert all(sum(flags[i:i + 4]) == 3 for i in range(0, 40, 4))
+    for r in plan:
+        o = r.defect_orientation
+        if o.get("placement") == "on_track":
+            assert set(o) == {"placement", "race", "track_phase_rad", "attitude"}
+            assert o["race"] == "inner" and 0.0 <= o["track_phase_rad"] < 2 * math.pi
+            assert math.isclose(math.fsum(q * q for q in o["attitude"]), 1.0, rel_tol=1e-12)
+        else:
+            assert set(o) == {"direction", "attitude"}
+    # The default (0) places every pit at random, as before.
+    plain = plan_of(base(classes={"ball": 8}))
+    assert all("placement" not in r.defect_orientation for r in plain)
+
+
+def test_model_section_reaches_the_records():
+    plan = plan_of(base(model={"traction_saturation_speed_m_s": 0.1, "race_damping_s_m": 0.0}))
+    opts = plan[0].model_options
+    assert opts["traction_saturation_speed_m_s"] == 0.1 and opts["race_damping_s_m"] == 0.0
+    assert opts["traction_law"] == "niu2017" and opts["traction_max"] == 0.08
+    # Changing the model changes the config hash (and so the record ids).
+    assert plan[0].record_id != plan_of(base())[0].record_id

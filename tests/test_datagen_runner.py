@@ -492,3 +492,19 @@ def test_sensor_is_deterministic_and_stages_independent():
     line = no_noise - no_noise_no_1x
     assert np.max(np.abs(line)) == pytest.approx(0.2, rel=0.01)
     assert not np.array_equal(a, sensor.apply_sensor({"c": x}, **{**kw, "seed": 43})["c"])
+
+
+def test_noise_floor_is_fixed_and_its_own_draw():
+    """``noise_rms``: white noise of that standard deviation whatever the signal's level, drawn
+    after the other stages' random numbers (switching it on changes nothing else)."""
+    fs, n = 12000.0, 120_000
+    kw = dict(fs_hz=fs, speed_rpm=1797.0, seed=3, snr_db=20.0)
+    for level in (1e-3, 10.0):
+        x = level * np.sin(2 * np.pi * 100.0 * np.arange(n) / fs)
+        with_floor = sensor.apply_sensor({"c": x}, **kw, noise_rms={"c": 0.05})["c"]
+        without = sensor.apply_sensor({"c": x}, **kw)["c"]
+        added = with_floor - without
+        # Sample std of n Gaussian draws: relative standard error 1/sqrt(2n) = 0.2%; 1% is 5σ.
+        assert np.std(added) == pytest.approx(0.05, rel=0.01)
+        assert abs(np.mean(added)) < 5 * 0.05 / math.sqrt(n)
+    assert np.array_equal(sensor.apply_sensor({"c": x}, **kw, noise_rms={"c": 0.0})["c"], without)

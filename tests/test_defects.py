@@ -16,6 +16,7 @@ from simcore.model import (
     RaceSpall,
     clock_to_azimuth_deg,
     pit_direction_at_contact,
+    pit_direction_on_track,
 )
 from simcore.quasistatic import solve_quasistatic
 from simcore.simulate import recorded_events, simulate, summarise
@@ -139,3 +140,52 @@ def _off_track(result, direction):
     # Spin axis in the orbiting frame: -cos β e_x + sin β e_r (see simcore.model.initial_state).
     axis = -np.cos(beta) * np.array([1.0, 0.0, 0.0]) + np.sin(beta) * e_r
     return axis / np.linalg.norm(axis)
+
+
+def _spin_axis(qs, ball):
+    """The race-control spin axis relative to the cage (tilted by β outwards), inertial."""
+    psi, beta = qs.azimuth_rad[ball], qs.kinematics.attitude_angle_rad[ball]
+    return np.array([-np.cos(beta), -np.sin(beta) * np.sin(psi), np.sin(beta) * np.cos(psi)])
+
+
+def test_on_track_pit_lies_on_the_contact_track():
+    """Hand-checkable geometry: the on-track direction is the contact direction turned about
+    the spin axis, so it keeps its angle to the axis, is turned by exactly the phase, and maps
+    back to the inertial frame through the attitude."""
+    fa, fr, angle = NIU_CONDITIONS[4]
+    bearing = load_bearing("niu2017", contact_angle_deg=angle)
+    qs = solve_quasistatic(bearing, NIU_SPEED_RPM, fa, fr)
+    ball = 3
+    contact = np.array(pit_direction_at_contact(qs, bearing, ball, "inner"))
+    assert np.allclose(pit_direction_on_track(qs, bearing, ball, "inner", 0.0), contact,
+                       atol=1e-15)
+    axis = _spin_axis(qs, ball)
+    q = np.array([0.3, -0.5, -0.57, -0.55])
+    q /= np.linalg.norm(q)
+    for phase in (0.4, 1.9, 4.0):
+        body = np.array(pit_direction_on_track(qs, bearing, ball, "inner", phase, tuple(q)))
+        space = np.array(K.rotate_to_inertial(q, *body))
+        assert np.linalg.norm(body) == pytest.approx(1.0, abs=1e-14)
+        assert space @ axis == pytest.approx(contact @ axis, abs=1e-14)
+        # Components perpendicular to the axis are turned by the phase.
+        u = contact - (contact @ axis) * axis
+        v = space - (space @ axis) * axis
+        turned = np.arctan2(np.cross(u, v) @ axis, u @ v) % (2 * np.pi)
+        assert turned == pytest.approx(phase, abs=1e-12)
+
+
+def test_on_track_pit_strikes_both_races_in_a_deep_groove_bearing():
+    """CWRU 6205 under radial load: a 0.014 in pit placed on the inner-race track at a random
+    phase and attitude meets the outer race once per spin period (the balls press on it all
+    round) and the inner race in the load zone."""
+    bearing = load_bearing("cwru_6205_de")
+    op = OperatingPoint(1797.0, 0.0, 450.0)
+    qs = solve_quasistatic(bearing, op.speed_rpm, 0.0, 450.0)
+    q = (0.6483774, -0.3588463, -0.3356939, -0.5815029)
+    direction = pit_direction_on_track(qs, bearing, 0, "inner", 2.54, q)
+    r = simulate(bearing, op, duration_s=0.1, settle_s=0.02, fs_hz=12000.0,
+                 ball_defect=BallDefect(0, 0.014 * INCH, direction, q))
+    s = summarise(r, bearing, op)
+    periods = s["ball_spin_hz"] * 0.1
+    assert abs(s["strikes_outer"] - periods) <= 1.0
+    assert 1 <= s["strikes_inner"] <= periods + 1.0
