@@ -37,12 +37,13 @@ leakage-honest ones). The same metrics per window are under ``per_window``.
 markdown table), ``OUT/benchmark.json`` and one confusion-matrix PNG per task and model:
 
 - ``in_domain``: train on ``train``, test on ``test``, all labels;
-- ``cross_load``: operating points are the distinct (speed_rpm, radial_load_n) pairs, or
-  ``load_hp`` for CWRU (records whose loads are NaN); for each operating point in turn, train
-  on the ``train`` records of the others and test on *all* records of the held-out one (runs
-  never span operating points, and the disjointness of runs is asserted); the table gives the
-  mean over folds and each fold. Skipped with a note when there are fewer than 2 or more
-  than 8 operating points;
+- ``cross_load``: operating points are the distinct (speed_rpm, radial_load_n) pairs; the
+  distinct speeds when there are more than 8 pairs (loads drawn from a range per point, as in
+  the demo and CWRU-like presets); or ``load_hp`` for CWRU (records whose loads are NaN); for
+  each operating point in turn, train on the ``train`` records of the others and test on *all*
+  records of the held-out one (runs never span operating points, and the disjointness of runs
+  is asserted); the table gives the mean over folds and each fold. Skipped with a note when
+  there are fewer than 2 or more than 8 operating points;
 - ``ball_detectability``: from the in-domain test predictions, per-record accuracy on ball
   records whose defect struck a race (strikes_inner + strikes_outer > 0) and on those where
   it never did (== 0; near chance by construction).
@@ -337,12 +338,15 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 def operating_points(meta) -> tuple[list[str], np.ndarray]:
     """Names of the operating points and each record's index among them (see module doc)."""
     loads = meta["radial_load_n"].to_numpy(dtype=float)
+    speeds = meta["speed_rpm"].to_numpy(dtype=float)
     if np.all(np.isnan(loads)):
         hp = meta["load_hp"].to_numpy(dtype=float)
         keys = [f"load_hp={v:g}" for v in hp]
     else:
-        keys = [f"{s:g} rpm / {r:g} N" for s, r in
-                zip(meta["speed_rpm"].to_numpy(dtype=float), loads, strict=True)]
+        keys = [f"{s:g} rpm / {r:g} N" for s, r in zip(speeds, loads, strict=True)]
+        if len(set(keys)) > MAX_OPERATING_POINTS and len(set(speeds)) > 1:
+            # Loads drawn per record (a range per point): the speeds name the points.
+            keys = [f"{s:g} rpm" for s in speeds]
     names = sorted(set(keys))
     index = {k: i for i, k in enumerate(names)}
     return names, np.array([index[k] for k in keys], dtype=np.int64)

@@ -403,3 +403,19 @@ def test_validation_keeps_the_epoch_with_the_lowest_val_loss():
     with torch.no_grad():
         again = float(torch.nn.functional.cross_entropy(module(xv), yv))
     assert again == pytest.approx(min(losses), rel=1e-6)
+
+
+def test_operating_points_fall_back_to_speeds_when_loads_are_drawn():
+    """Loads drawn per record from a range per point (the presets) make every (speed, load)
+    pair distinct; the speeds then name the points. Few distinct pairs stay pairs."""
+    import pandas as pd
+    rng = np.random.default_rng(0)
+    speeds = np.repeat([1797.0, 1772.0, 1750.0, 1730.0], 10)
+    drawn = pd.DataFrame({"speed_rpm": speeds, "radial_load_n": rng.uniform(300, 700, 40),
+                          "load_hp": np.nan})
+    names, index = cli.operating_points(drawn)
+    assert names == ["1730 rpm", "1750 rpm", "1772 rpm", "1797 rpm"]
+    assert np.array_equal(index, np.repeat([3, 2, 1, 0], 10))
+    fixed = drawn.assign(radial_load_n=np.repeat([500.0, 1000.0, 1500.0, 2000.0], 10))
+    names, _ = cli.operating_points(fixed)
+    assert names[0] == "1730 rpm / 2000 N" and len(names) == 4

@@ -196,7 +196,11 @@ def test_demo_preset(presets):
     for split, n in (("train", 20), ("val", 10), ("test", 10)):
         assert summary["split_fault_type"][split] == {ft: n for ft in FAULT_TYPES}
     assert {r.label for r in plan} == {"Normal", "IR014", "OR014@6", "B014"}
-    assert all(300.0 <= r.radial_load_n <= 600.0 and r.axial_load_n == 0.0 for r in plan)
+    # CWRU's four speeds, each with its load range, 10 records of every class at each.
+    ranges = {1797.0: (300, 400), 1772.0: (400, 500), 1750.0: (500, 600), 1730.0: (600, 700)}
+    assert set(Counter((r.fault_type, r.speed_rpm) for r in plan).values()) == {10}
+    assert all(ranges[r.speed_rpm][0] <= r.radial_load_n <= ranges[r.speed_rpm][1]
+               and r.axial_load_n == 0.0 for r in plan)
     assert [m.frequency_hz for m in config.sensor.resonances] == [3000.0]
     assert config.sensor.snr_db == 20.0 and config.sensor.noise() == {"housing_z_accel": 0.05}
     assert config.model.traction_saturation_speed_m_s == 0.1
