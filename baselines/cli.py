@@ -456,7 +456,9 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
                 "n_non_striking_ball", "accuracy_struck", "n_struck")}
     lines = [f"# Benchmark on `{Path(args.data).name}`", "",
              f"{records.metadata()['records']} records at {records.fs_hz:g} Hz; windows of "
-             f"{args.window} samples every {args.hop}; seed {args.seed}. Accuracy and macro F1 "
+             f"{args.window} samples every {args.hop} (training windows every {train_hop}, "
+             f"never-struck ball records {'kept' if args.keep_unstruck else 'left out'} of "
+             f"training); seed {args.seed}. Accuracy and macro F1 "
              "are **per record** (majority vote of its windows); per-window accuracy beside.",
              "", "| task | model | accuracy | macro F1 | per-window acc. | records | note |",
              "|---|---|---|---|---|---|---|"]

@@ -121,9 +121,10 @@ FIRST_RTOL = DEFAULT_RTOL
 RETRY_RTOL = DEFAULT_RTOL / 10.0
 RUN_STATE_NAME = ".bearingsim-run.json"
 PARTIAL_FAILURES_NAME = ".failures.parquet"
-#: Fixed real-time factor of ``--dry-run``'s estimate: simulated s per CPU s, measured for
-#: cwru_6205_de at 1797 rpm and 12 kHz (``python -m simcore bench`` gives ~0.2-0.3).
-DRY_RUN_RTF = 0.23
+#: Fixed real-time factor of ``--dry-run``'s estimate: simulated s per CPU s, measured on the
+#: demo preset (cwru_6205_de at 1730-1797 rpm, 300-700 N, u_sat = 0.1 m/s, 12 kHz: 91 s
+#: simulated in 564 CPU s); the seed paper's softer traction runs at ~0.2-0.3.
+DRY_RUN_RTF = 0.16
 #: Threads per worker.
 WORKER_ENV = {"OMP_NUM_THREADS": "1", "NUMBA_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
               "MKL_NUM_THREADS": "1"}
