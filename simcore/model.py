@@ -264,6 +264,38 @@ def pit_direction_on_track(quasistatic: QuasiStaticResult, bearing: Bearing, bal
     return tuple(float(v) for v in K.rotate_to_body(q, d[0], d[1], d[2]))
 
 
+def pit_direction_between_tracks(quasistatic: QuasiStaticResult, bearing: Bearing,
+                                 ball: int) -> tuple[float, float, float]:
+    """Pit direction (identity initial attitude) midway between the two contact tracks.
+
+    The inner and outer contact tracks on the ball are the circles at the latitudes
+    asin(n·s) of the two t = 0 contact normals n relative to the spin axis s (the race-control
+    axis at β). This direction lies in the azimuthal plane at their mean latitude, i.e. the
+    inner contact direction turned by half the tracks' separation (α_i + α_o - 2β)/2 towards
+    the outer track. When the contact angles vary round the orbit (combined load) such a pit
+    meets now one race, now the other.
+    """
+    d = np.asarray(pit_direction_at_contact(quasistatic, bearing, ball, "inner"))
+    d_out = np.asarray(pit_direction_at_contact(quasistatic, bearing, ball, "outer"))
+    psi = quasistatic.azimuth_rad[ball]
+    beta = quasistatic.kinematics.attitude_angle_rad[ball]
+    e_r = np.array([0.0, -math.sin(psi), math.cos(psi)])
+    e_t = np.array([0.0, -math.cos(psi), -math.sin(psi)])
+    axis = -math.cos(beta) * np.array([1.0, 0.0, 0.0]) + math.sin(beta) * e_r
+    lat_in, lat_out = math.asin(float(d @ axis)), math.asin(float(d_out @ axis))
+    target = 0.5 * (lat_in + lat_out)
+    # Both contact normals and the spin axis lie in the azimuthal plane, so turning about the
+    # tangential direction e_t changes the latitude by the angle turned; pick the sense.
+    best = None
+    for angle in (target - lat_in, lat_in - target):
+        c, s = math.cos(angle), math.sin(angle)
+        turned = d * c + np.cross(e_t, d) * s + e_t * float(e_t @ d) * (1.0 - c)
+        miss = abs(math.asin(max(-1.0, min(1.0, float(turned @ axis)))) - target)
+        if best is None or miss < best[0]:
+            best = (miss, turned)
+    return tuple(float(v) for v in best[1])
+
+
 @dataclass(frozen=True)
 class CageGeometry:
     """Estimated cage ring dimensions [m], mass [kg] and inertia [kg·m²]."""

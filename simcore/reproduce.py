@@ -6,7 +6,12 @@ For each condition of Niu, Cao & Xiong (2017), Table 2, this runs
 - ball 1 with the paper's 3 mm pit, placed as the paper places it: at the ball/inner-race
   contact at t = 0 for condition 1 (Fig. 6a; the paper: the defect "is generated as a result of
   the ball/inner race interaction"), the same ball-fixed placement for condition 2, and the
-  same construction for conditions 3 (Fig. 10a) and 4;
+  same construction for condition 3 (Fig. 10a). The paper gives no placement for condition 4
+  (only that the pit's position relative to the races changes with the orbit); there the pit
+  sits midway between the inner and outer contact tracks at t = 0
+  (:func:`simcore.model.pit_direction_between_tracks`), 15° from the inner contact: at the
+  inner contact itself it would meet only the inner race, its track passing the outer contact
+  20-35° away, where the paper shows irregular strikes on both;
 - for conditions 1 and 3, an "other position" run (Figs. 6b and 10b): the pit on the ball's
   spin axis, off both contact tracks;
 
@@ -29,7 +34,12 @@ import numpy as np
 from simcore.bearing import load_bearing
 from simcore.envelope import best_band_hz, envelope_spectrum, line_to_median_ratio, peak_near
 from simcore.errors import InputError
-from simcore.model import BallDefect, OperatingPoint, pit_direction_at_contact
+from simcore.model import (
+    BallDefect,
+    OperatingPoint,
+    pit_direction_at_contact,
+    pit_direction_between_tracks,
+)
 from simcore.quasistatic import solve_quasistatic
 from simcore.simulate import SimulationResult, at_azimuth, simulate, summarise
 
@@ -117,7 +127,8 @@ def run_condition(condition: int, placement_direction=None) -> ConditionRuns:
     healthy = simulate(bearing, op, **kwargs)
     if placement_direction is None:
         qs = solve_quasistatic(bearing, SPEED_RPM, fa, fr)
-        placement_direction = pit_direction_at_contact(qs, bearing, 0, "inner")
+        placement_direction = (pit_direction_between_tracks(qs, bearing, 0) if condition == 4
+                               else pit_direction_at_contact(qs, bearing, 0, "inner"))
     defect = simulate(bearing, op, ball_defect=BallDefect(0, PIT_DIAMETER_M,
                                                           tuple(placement_direction)), **kwargs)
     other = None

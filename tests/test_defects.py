@@ -16,6 +16,7 @@ from simcore.model import (
     RaceSpall,
     clock_to_azimuth_deg,
     pit_direction_at_contact,
+    pit_direction_between_tracks,
     pit_direction_on_track,
 )
 from simcore.quasistatic import solve_quasistatic
@@ -189,3 +190,27 @@ def test_on_track_pit_strikes_both_races_in_a_deep_groove_bearing():
     periods = s["ball_spin_hz"] * 0.1
     assert abs(s["strikes_outer"] - periods) <= 1.0
     assert 1 <= s["strikes_inner"] <= periods + 1.0
+
+
+def test_pit_between_tracks_sits_at_their_mean_latitude():
+    """Condition 4's placement: latitudes (angles from the plane normal to the spin axis) of
+    the two t = 0 contact normals are α_i - β and -(α_o - β) by construction of the quasi-static
+    angles; the pit lies in the azimuthal plane at their mean, (α_i + α_o - 2β)/2 from the
+    inner contact."""
+    fa, fr, angle = NIU_CONDITIONS[4]
+    bearing = load_bearing("niu2017", contact_angle_deg=angle)
+    qs = solve_quasistatic(bearing, NIU_SPEED_RPM, fa, fr)
+    for ball in (0, 7):
+        a_i, a_o = qs.alpha_inner_rad[ball], qs.alpha_outer_rad[ball]
+        beta = qs.kinematics.attitude_angle_rad[ball]
+        d = np.array(pit_direction_between_tracks(qs, bearing, ball))
+        contact = np.array(pit_direction_at_contact(qs, bearing, ball, "inner"))
+        axis = _spin_axis(qs, ball)
+        assert np.linalg.norm(d) == pytest.approx(1.0, abs=1e-14)
+        half_separation = 0.5 * (a_i + a_o - 2.0 * beta)
+        assert np.arcsin(d @ axis) == pytest.approx(a_i - beta - half_separation, abs=1e-9)
+        assert np.arccos(np.clip(d @ contact, -1, 1)) == pytest.approx(abs(half_separation),
+                                                                       abs=1e-9)
+        # In the azimuthal plane: no tangential component.
+        psi = qs.azimuth_rad[ball]
+        assert d @ np.array([0.0, -np.cos(psi), -np.sin(psi)]) == pytest.approx(0.0, abs=1e-14)

@@ -1,4 +1,4 @@
-"""``simcore reproduce`` on the paper's conditions 1 and 3 (the others run in the slow suite)."""
+"""``simcore reproduce`` on the paper's four conditions (two runs: conditions 1 and 3, 2 and 4)."""
 
 from __future__ import annotations
 
@@ -85,18 +85,13 @@ def test_condition4_spectrum(results_2_4):
     assert max(sp["bdf_sideband_ratios"]) > 4.0
 
 
-def test_condition4_strikes_irregularly(results_2_4):
-    """Strikes come in bursts where the pit's track crosses the inner contact, not once per
-    spin period."""
-    inner = results_2_4["conditions"]["4"]["strikes_inner"]
-    assert 0 < inner["value"] < 0.8 * inner["spin_periods"]
-
-
-@pytest.mark.xfail(strict=True, reason=(
-    "condition 4: the pit placed at the inner contact never meets the outer race here (its "
-    "track passes the outer contact 20-35 deg away); the paper has irregular strikes on both"))
-def test_condition4_strikes_both_races(results_2_4):
-    assert results_2_4["conditions"]["4"]["strikes_outer"]["value"] > 0
+def test_condition4_strikes_both_races_irregularly(results_2_4):
+    """The pit, midway between the two contact tracks at t = 0, meets each race in some spin
+    periods and not in others (Fig. 14c): strikes on both, neither once per period."""
+    cond = results_2_4["conditions"]["4"]
+    for race in ("strikes_inner", "strikes_outer"):
+        strikes = cond[race]
+        assert 0 < strikes["value"] < strikes["spin_periods"] - 1.0, race
 
 
 @pytest.mark.xfail(strict=True, reason=(
