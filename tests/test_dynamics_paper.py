@@ -14,6 +14,7 @@ import pytest
 from conftest import NIU_CONDITIONS, NIU_SPEED_RPM, read_reference
 from simcore.bearing import load_bearing
 from simcore.model import OperatingPoint
+from simcore.quasistatic import solve_quasistatic
 from simcore.simulate import at_azimuth, simulate, summarise
 
 SETTLE_S = 0.12
@@ -70,6 +71,25 @@ def test_ball1_loads_match_quasistatic(runs, condition, theta, race):
         assert measured == 0.0
     else:
         assert measured == pytest.approx(expected, rel=QS_LOAD_RTOL)
+
+
+@pytest.mark.parametrize("theta", [180.0, 360.0])
+def test_condition4_loads_lie_between_the_race_control_hypotheses(runs, theta):
+    """Where race control fails (condition 4), neither quasi-static hypothesis is the reference:
+    at 360° the outer- and inner-race-control solutions differ by 48% (inner contact, 7.76 N
+    against 4.01 N) and put β at 7.7° and 43.4°. The dynamic ball, which slides at 0.8 m/s as
+    the paper's does, must sit between them, for both loads and for β."""
+    bearing, op, result, _ = runs[4]
+    solutions = [solve_quasistatic(bearing, op.speed_rpm, op.axial_load_n, op.radial_load_n,
+                                   race_control=rc) for rc in ("outer", "inner")]
+    j = _qs_index(result, theta)
+    for race in ("inner", "outer"):
+        bounds = sorted(getattr(qs, f"load_{race}_n")[j] for qs in solutions)
+        measured = at_azimuth(result, 0, f"load_{race}_n", theta)
+        assert bounds[0] < measured < bounds[1], (race, bounds, measured)
+    betas = sorted(float(np.degrees(qs.kinematics.attitude_angle_rad[j])) for qs in solutions)
+    beta = float(np.degrees(at_azimuth(result, 0, "beta_rad", theta)))
+    assert betas[0] < beta < betas[1], (betas, beta)
 
 
 @pytest.mark.parametrize("condition", [1, 2, 3, 4])
