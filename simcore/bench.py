@@ -6,6 +6,7 @@ bench`` measures the real-time factor of the dynamic model and where its time go
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -68,18 +69,21 @@ DYNAMIC_CASES = (
 
 
 def _time_kernel_calls(y: np.ndarray, params: np.ndarray, repeat: int) -> tuple[float, float]:
-    """Seconds per bearing_rhs and per bearing_observe call, timed inside a jitted loop."""
+    """Seconds per bearing_rhs and per bearing_observe call, timed inside a jitted loop (the
+    best of three loops of ``repeat`` calls)."""
     work = np.zeros(K.WORK_SIZE)
     dydt = np.zeros_like(y)
     out = np.zeros(K.observe_size(int(params[K.P_BALLS])))
     _rhs_loop(y, params, work, dydt, 10)
-    start = time.perf_counter()
-    _rhs_loop(y, params, work, dydt, repeat)
-    t_rhs = (time.perf_counter() - start) / repeat
     _observe_loop(y, params, work, out, 10)
-    start = time.perf_counter()
-    _observe_loop(y, params, work, out, repeat)
-    t_obs = (time.perf_counter() - start) / repeat
+    t_rhs = t_obs = math.inf
+    for _ in range(3):
+        start = time.perf_counter()
+        _rhs_loop(y, params, work, dydt, repeat)
+        t_rhs = min(t_rhs, (time.perf_counter() - start) / repeat)
+        start = time.perf_counter()
+        _observe_loop(y, params, work, out, repeat)
+        t_obs = min(t_obs, (time.perf_counter() - start) / repeat)
     return t_rhs, t_obs
 
 
@@ -98,11 +102,14 @@ def _observe_loop(y, p, w, out, n):
 
 
 def run_dynamic_benchmark(duration_s: float = 0.05, fs_hz: float = 12000.0,
-                          rtol: float | None = None, cases=DYNAMIC_CASES) -> list[dict]:
+                          rtol: float | None = None, cases=DYNAMIC_CASES,
+                          repeat: int = 3) -> list[dict]:
     """Real-time factor of the dynamic model on the benchmark cases, with a time breakdown.
 
     Each case integrates ``duration_s`` from the quasi-static start (after one short warm-up
-    run that compiles the kernels) at the default tolerance. The breakdown times the
+    run that compiles the kernels) at the default tolerance, ``repeat`` times: ``rtf`` is the
+    best run's (noise on a shared machine only ever adds time, as ``timeit`` reasons) and
+    ``rtf_median`` the median. The breakdown times the
     right-hand side alone (with and without traction strips) and the observer in jitted loops
     on the final state, multiplies by the call counts, and attributes the rest of the wall time
     to the integrator.
@@ -110,7 +117,8 @@ def run_dynamic_benchmark(duration_s: float = 0.05, fs_hz: float = 12000.0,
     Returns
     -------
     list of dict
-        Per case: ``case``, ``rtf``, ``steps``, ``rhs_evals``, ``wall_s``, ``simulated_s``,
+        Per case: ``case``, ``rtf``, ``rtf_median``, ``repeat``, ``steps``, ``rhs_evals``,
+        ``wall_s`` (best run), ``simulated_s``,
         ``rhs_us``, and the shares ``share_rhs``, ``share_traction``, ``share_observe``,
         ``share_integrator`` of the wall time.
     """
@@ -127,8 +135,9 @@ def run_dynamic_benchmark(duration_s: float = 0.05, fs_hz: float = 12000.0,
         if warm:
             simulate(bearing, op, duration_s=1e-3, settle_s=0.0, fs_hz=fs_hz, rtol=rtol)
             warm = False
-        res = simulate(bearing, op, duration_s=duration_s, settle_s=0.0, fs_hz=fs_hz,
-                       rtol=rtol)
+        runs = [simulate(bearing, op, duration_s=duration_s, settle_s=0.0, fs_hz=fs_hz,
+                         rtol=rtol) for _ in range(max(int(repeat), 1))]
+        res = min(runs, key=lambda r: r.wall_s)
         y_probe = _probe_state(bearing, op, res, fs_hz)
         t_rhs, t_obs = _time_kernel_calls(y_probe, res.params, 2000)
         no_strips = res.params.copy()
@@ -139,7 +148,9 @@ def run_dynamic_benchmark(duration_s: float = 0.05, fs_hz: float = 12000.0,
         share_rhs = min(res.rhs_evals * t_rhs / wall, 1.0)
         share_obs = min(n_samples * t_obs / wall, 1.0)
         results.append({
-            "case": case, "rtf": res.rtf, "steps": res.steps, "rejected": res.rejected,
+            "case": case, "rtf": res.rtf,
+            "rtf_median": float(np.median([r.rtf for r in runs])), "repeat": len(runs),
+            "steps": res.steps, "rejected": res.rejected,
             "rhs_evals": res.rhs_evals, "wall_s": wall, "simulated_s": res.simulated_s,
             "status": res.status, "rtol": rtol, "strips": ModelOptions().strips,
             "rhs_us": t_rhs * 1e6, "rhs_no_traction_us": t_rhs0 * 1e6,

@@ -65,6 +65,22 @@ def _number(name: str, *, allow_zero: bool = True):
     return convert
 
 
+def _count(name: str):
+    """argparse type for an integer >= 1 that names its option on failure."""
+
+    def convert(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be an integer (got {text!r})") from None
+        if value < 1:
+            raise argparse.ArgumentTypeError(f"must be >= 1 (got {text!r})")
+        return value
+
+    convert.__name__ = name
+    return convert
+
+
 def _add_bearing_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--bearing", required=True,
                    help="preset name (configs/bearings/NAME.toml) or path to a bearing file")
@@ -136,6 +152,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("bench", help="real-time factor of the dynamic model")
     p.add_argument("--duration-s", type=_number("duration", allow_zero=False), default=0.05,
                    help="simulated time per case [s] (0.05)")
+    p.add_argument("--repeat", type=_count("repeat"), default=3,
+                   help="runs per case; RTF of the fastest, and the median (3)")
     p.add_argument("--json", action="store_true", help="print a JSON list of cases")
     return parser
 
@@ -239,18 +257,20 @@ def _cmd_reproduce(args: argparse.Namespace) -> dict:
 def _cmd_bench(args: argparse.Namespace) -> list[dict]:
     from simcore.bench import run_dynamic_benchmark
 
-    return run_dynamic_benchmark(duration_s=args.duration_s)
+    return run_dynamic_benchmark(duration_s=args.duration_s, repeat=args.repeat)
 
 
 def _print_bench(rows: list[dict]) -> None:
-    print(f"{'case':<38} {'RTF':>6} {'steps':>7} {'rhs evals':>9} {'rhs us':>7} "
+    print(f"{'case':<38} {'RTF':>6} {'median':>6} {'steps':>7} {'rhs evals':>9} {'rhs us':>7} "
           f"{'rhs%':>5} {'strips%':>7} {'observe%':>8} {'integr%':>7}")
     for r in rows:
-        print(f"{r['case']:<38} {r['rtf']:6.3f} {r['steps']:7d} {r['rhs_evals']:9d} "
+        print(f"{r['case']:<38} {r['rtf']:6.3f} {r['rtf_median']:6.3f} {r['steps']:7d} "
+              f"{r['rhs_evals']:9d} "
               f"{r['rhs_us']:7.2f} {100 * r['share_rhs']:5.1f} {100 * r['share_traction']:7.1f} "
               f"{100 * r['share_observe']:8.1f} {100 * r['share_integrator']:7.1f}")
-    print(f"(one core; rtol {rows[0]['rtol']:g}, {rows[0]['strips']} traction strips; "
-          f"strips% is the part of rhs% spent in the traction strips)")
+    print(f"(one core; rtol {rows[0]['rtol']:g}, {rows[0]['strips']} traction strips; RTF of "
+          f"the fastest of {rows[0]['repeat']} runs, and their median; strips% is the part of "
+          f"rhs% spent in the traction strips)")
 
 
 def _print_human(command: str, result) -> None:

@@ -133,8 +133,10 @@ def hertz_ellipse_cos(load_n, ball_diameter_m, pitch_diameter_m, groove_factor, 
     kappa = HB_KAPPA_COEF * ratio**HB_KAPPA_EXP
     e_int = HB_E_A + HB_E_B / ratio
     sum_rho = inv_rx + inv_ry
-    scale = (3.0 * compliance_per_pa * load_n / (2.0 * sum_rho)) ** (1.0 / 3.0)
-    a = (2.0 * kappa * kappa * e_int / math.pi) ** (1.0 / 3.0) * scale
+    # a = (2κ²E/π)^(1/3)·(3ηQ/(2Σρ))^(1/3), as one cube root (pow is a sizeable share of the
+    # right-hand side: two per contact instead of three).
+    a = (3.0 * kappa * kappa * e_int * compliance_per_pa * load_n / (math.pi * sum_rho)) ** (
+        1.0 / 3.0)
     b = a / kappa  # b* = a*/κ
     return a, b
 

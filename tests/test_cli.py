@@ -87,3 +87,18 @@ def test_bad_bearing_file_in_a_subprocess(tmp_path, edit, key):
     assert proc.stdout == ""
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and key in lines[0]
+
+
+def test_bench_json_keys(capsys):
+    """The benchmark's JSON (figures, not a timed test): every case with its RTF, the median of
+    its repeats, steps and right-hand-side calls, and shares of the wall time summing to 1."""
+    assert main(["bench", "--duration-s", "0.002", "--repeat", "2", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [r["case"] for r in rows][-1].startswith("cwru_6205_de") and len(rows) == 5
+    for r in rows:
+        for key in ("case", "rtf", "rtf_median", "steps", "rhs_evals"):
+            assert key in r
+        assert r["repeat"] == 2 and r["rtf"] >= r["rtf_median"] > 0.0
+        assert r["rhs_evals"] >= 6 * r["steps"]  # Dormand-Prince: 6 new stages per step
+        total = r["share_rhs"] + r["share_observe"] + r["share_integrator"]
+        assert total == pytest.approx(1.0, abs=1e-9) or r["share_integrator"] == 0.0
