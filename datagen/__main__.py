@@ -32,7 +32,7 @@ import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
-from simcore.errors import InputError, print_error
+from simcore.errors import InputError, positive_int, print_error
 
 EXIT_USAGE = 2
 EXIT_FAILURE = 1
@@ -44,16 +44,6 @@ class _OneLineParser(argparse.ArgumentParser):
         raise InputError(f"{self.prog}: {message}")
 
 
-def _workers(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1 (got {text!r})") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1 (got {text!r})")
-    return value
-
-
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``python -m datagen``."""
     p = _OneLineParser(prog="datagen", description="Generate a simulated bearing-vibration "
@@ -62,7 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="dataset config TOML (default configs/demo.toml)")
     p.add_argument("--out", type=Path, default=None,
                    help="dataset directory to create (default out/<config name>)")
-    p.add_argument("--workers", type=_workers, default=None,
+    p.add_argument("--workers", type=positive_int, default=None,
                    help="worker processes (default: os.cpu_count())")
     p.add_argument("--backend", default="loky", help="loky (default) or dask")
     p.add_argument("--scheduler", default=None,

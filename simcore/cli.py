@@ -30,7 +30,7 @@ import sys
 from collections.abc import Sequence
 
 from simcore.bearing import Bearing, load_bearing
-from simcore.errors import InputError, print_error
+from simcore.errors import InputError, positive_int, print_error
 from simcore.hertz import DEFAULT_METHOD, METHODS, RACES, race_contact
 from simcore.kinematics import characteristic_frequencies
 from simcore.quasistatic import RACE_CONTROLS, solve_quasistatic
@@ -59,22 +59,6 @@ def _number(name: str, *, allow_zero: bool = True):
         if value < 0.0 or (value == 0.0 and not allow_zero):
             op = ">=" if allow_zero else ">"
             raise argparse.ArgumentTypeError(f"must be {op} 0 (got {text!r})")
-        return value
-
-    convert.__name__ = name
-    return convert
-
-
-def _count(name: str):
-    """argparse type for an integer >= 1 that names its option on failure."""
-
-    def convert(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"must be an integer (got {text!r})") from None
-        if value < 1:
-            raise argparse.ArgumentTypeError(f"must be >= 1 (got {text!r})")
         return value
 
     convert.__name__ = name
@@ -152,7 +136,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("bench", help="real-time factor of the dynamic model")
     p.add_argument("--duration-s", type=_number("duration", allow_zero=False), default=0.05,
                    help="simulated time per case [s] (0.05)")
-    p.add_argument("--repeat", type=_count("repeat"), default=3,
+    p.add_argument("--repeat", type=positive_int, default=3,
                    help="runs per case; RTF of the fastest, and the median (3)")
     p.add_argument("--json", action="store_true", help="print a JSON list of cases")
     return parser

@@ -6,6 +6,7 @@ code 2, so the message must name the offending key or argument and the legal val
 
 from __future__ import annotations
 
+import argparse
 import math
 import sys
 from typing import Any
@@ -29,6 +30,17 @@ def print_error(exc: BaseException) -> None:
     several parts (or an OSError's) still takes one line.
     """
     print(f"error: {' '.join(str(exc).split())}", file=sys.stderr)
+
+
+def positive_int(text: str) -> int:
+    """argparse type: an integer >= 1 (argparse names the option in its error message)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1 (got {text!r})") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1 (got {text!r})")
+    return value
 
 
 def type_name(value: Any) -> str:
