@@ -9,7 +9,8 @@ frequencies
 quasistatic
     Jones-Harris quasi-static equilibrium under combined axial and radial load.
 simulate
-    Runs the dynamic Gupta-type model and writes signals.parquet and summary.json.
+    Runs the dynamic Gupta-type model, healthy or with a ball pit (``--pit-*``) and/or a race
+    spall (``--spall-*``), and writes signals.parquet, events.parquet and summary.json.
 reproduce
     Runs the seed paper's four conditions with its ball-defect placements; writes a report.
 bench
@@ -37,6 +38,11 @@ from simcore.quasistatic import RACE_CONTROLS, solve_quasistatic
 
 EXIT_USAGE = 2
 EXIT_FAILED = 1
+
+
+PIT_PLACEMENTS = ("inner-track", "outer-track", "between-tracks", "direction")
+#: CWRU's EDM fault depth, 0.011 in [m].
+CWRU_DEPTH_M = 0.011 * 0.0254
 
 
 class _OneLineParser(argparse.ArgumentParser):
@@ -127,6 +133,33 @@ def build_parser() -> argparse.ArgumentParser:
                    help="integrator relative tolerance (default: simcore.simulate.DEFAULT_RTOL)")
     p.add_argument("--strips", type=int, default=None,
                    help="Gauss-Legendre traction strips per contact ellipse (default 5; 0 = none)")
+    g = p.add_argument_group("ball defect (a pit on ball 1, seed paper Sect. 2.2)")
+    g.add_argument("--pit-diameter-m", type=_number("pit diameter", allow_zero=False),
+                   default=None, help="pit diameter w_d [m]; gives ball 1 a pit")
+    g.add_argument("--pit-placement", choices=PIT_PLACEMENTS, default="inner-track",
+                   help="inner-track / outer-track: on that race's contact track at t = 0, "
+                        "--pit-phase-deg along it (0: at the contact); between-tracks: midway "
+                        "between the two tracks; direction: --pit-direction (default "
+                        "inner-track)")
+    g.add_argument("--pit-phase-deg", type=float, default=0.0,
+                   help="position along the contact track [deg] (default 0)")
+    g.add_argument("--pit-direction", default=None,
+                   help="x,y,z: pit direction in the ball frame (with --pit-placement direction)")
+    g = p.add_argument_group("race spall")
+    g.add_argument("--spall-race", choices=("inner", "outer"), default=None,
+                   help="race carrying a spall")
+    g.add_argument("--spall-azimuth-deg", type=float, default=None,
+                   help="spall centre [deg] (ball j at 360·j/z, the radial load towards 180; "
+                        "default 180, the load zone's centre)")
+    g.add_argument("--spall-clock", type=float, default=None,
+                   help="outer-race spall at a CWRU clock position (6 = load zone centre)")
+    g.add_argument("--spall-length-m", type=_number("spall length", allow_zero=False),
+                   default=None, help="circumferential length [m] (required with a spall)")
+    g.add_argument("--spall-width-m", type=_number("spall width", allow_zero=False),
+                   default=None, help="axial width [m] (default: the length)")
+    g.add_argument("--spall-depth-m", type=_number("spall depth", allow_zero=False),
+                   default=CWRU_DEPTH_M, help=f"depth [m] (default {CWRU_DEPTH_M:g}, "
+                                              "CWRU's 0.011 in)")
 
     p = sub.add_parser("reproduce", help="the seed paper's four conditions with a ball defect")
     p.add_argument("--conditions", default="1,2,3,4", help="comma-separated subset of 1,2,3,4")
@@ -210,6 +243,69 @@ def _cmd_bench_quasistatic(args: argparse.Namespace) -> dict:
                             method=args.method)
 
 
+def _ball_defect(args: argparse.Namespace, bearing: Bearing, op, options):
+    """The BallDefect of ``simulate``'s pit options, or None (options checked first)."""
+    from simcore.model import (
+        BallDefect,
+        pit_direction_between_tracks,
+        pit_direction_on_track,
+    )
+    from simcore.quasistatic import solve_quasistatic
+
+    placement_given = args.pit_placement != "inner-track" or args.pit_phase_deg != 0.0
+    if args.pit_diameter_m is None:
+        if placement_given or args.pit_direction is not None:
+            raise InputError("--pit-placement, --pit-phase-deg and --pit-direction need "
+                             "--pit-diameter-m")
+        return None
+    if args.pit_diameter_m >= bearing.geometry.ball_diameter_m:
+        raise InputError(f"--pit-diameter-m: must be below the ball diameter "
+                         f"{bearing.geometry.ball_diameter_m:g} m (got {args.pit_diameter_m:g})")
+    if (args.pit_placement == "direction") != (args.pit_direction is not None):
+        raise InputError("--pit-direction: give it exactly when --pit-placement is direction")
+    if args.pit_placement == "direction":
+        try:
+            direction = tuple(float(v) for v in args.pit_direction.split(","))
+        except ValueError:
+            direction = ()
+        if len(direction) != 3 or not all(math.isfinite(v) for v in direction) or not any(
+                direction):
+            raise InputError(f"--pit-direction: must be three numbers x,y,z, not all zero "
+                             f"(got {args.pit_direction!r})")
+        return BallDefect(0, args.pit_diameter_m, direction)
+    qs = solve_quasistatic(bearing, op.speed_rpm, op.axial_load_n, op.radial_load_n,
+                           race_control=options.race_control)
+    if args.pit_placement == "between-tracks":
+        return BallDefect(0, args.pit_diameter_m, pit_direction_between_tracks(qs, bearing, 0))
+    race = args.pit_placement.split("-")[0]
+    return BallDefect(0, args.pit_diameter_m, pit_direction_on_track(
+        qs, bearing, 0, race, math.radians(args.pit_phase_deg)))
+
+
+def _race_spall(args: argparse.Namespace):
+    """The RaceSpall of ``simulate``'s spall options, or None (options checked first)."""
+    from simcore.model import RaceSpall, clock_to_azimuth_deg
+
+    given = [name for name in ("spall_azimuth_deg", "spall_clock", "spall_length_m",
+                               "spall_width_m") if getattr(args, name) is not None]
+    if args.spall_race is None:
+        if given:
+            raise InputError(f"--{given[0].replace('_', '-')}: needs --spall-race")
+        return None
+    if args.spall_length_m is None:
+        raise InputError("--spall-length-m: required with --spall-race")
+    if args.spall_clock is not None and args.spall_azimuth_deg is not None:
+        raise InputError("--spall-clock: give --spall-clock or --spall-azimuth-deg, not both")
+    if args.spall_clock is not None and args.spall_race != "outer":
+        raise InputError("--spall-clock: only for an outer-race spall (an inner-race spall "
+                         "turns with the ring; give --spall-azimuth-deg at t = 0)")
+    azimuth = (clock_to_azimuth_deg(args.spall_clock) if args.spall_clock is not None
+               else 180.0 if args.spall_azimuth_deg is None else args.spall_azimuth_deg)
+    width = args.spall_length_m if args.spall_width_m is None else args.spall_width_m
+    return RaceSpall(race=args.spall_race, azimuth_deg=azimuth, length_m=args.spall_length_m,
+                     width_m=width, depth_m=args.spall_depth_m)
+
+
 def _cmd_simulate(args: argparse.Namespace) -> dict:
     from simcore.model import ModelOptions, OperatingPoint
     from simcore.simulate import DEFAULT_RTOL, simulate, summarise, write_outputs
@@ -217,9 +313,12 @@ def _cmd_simulate(args: argparse.Namespace) -> dict:
     b = _bearing(args)
     op = OperatingPoint(args.speed_rpm, args.axial_load_n, args.radial_load_n)
     options = ModelOptions() if args.strips is None else ModelOptions(strips=args.strips)
+    race_spall = _race_spall(args)
+    ball_defect = _ball_defect(args, b, op, options)
     result = simulate(b, op, duration_s=args.duration_s, settle_s=args.settle_s,
                       fs_hz=args.fs_hz, options=options,
-                      rtol=DEFAULT_RTOL if args.rtol is None else args.rtol)
+                      rtol=DEFAULT_RTOL if args.rtol is None else args.rtol,
+                      ball_defect=ball_defect, race_spall=race_spall)
     summary = summarise(result, b, op)
     write_outputs(result, summary, args.out)
     return summary

@@ -50,6 +50,10 @@ def test_quasistatic_keys(capsys):
     assert out["inner_ring"]["axial_displacement_m"] > 0
 
 
+SIMULATE = ["simulate", "--bearing", "niu2017", "--speed-rpm", "5000", "--axial-load-n", "1000",
+            "--radial-load-n", "2000", "--duration-s", "0.02", "--settle-s", "0.02", "--fs-hz",
+            "12000", "--out", "unused"]
+
 BAD_ARGS = [
     ["contact", "--bearing", "niu2017", "--race", "inner", "--load-n", "-5"],
     ["contact", "--bearing", "nope", "--race", "inner", "--load-n", "5"],
@@ -60,6 +64,17 @@ BAD_ARGS = [
     ["contact", "--bearing", "niu2017", "--race", "cage", "--load-n", "5"],
     ["frequencies", "--bearing", "niu2017", "--speed-rpm", "100", "--contact-angle-deg", "80"],
     ["unknown-command"],
+    *[[*SIMULATE, *extra] for extra in (
+        ["--pit-phase-deg", "10"],                                      # no pit
+        ["--pit-diameter-m", "0.02"],                                   # beyond the ball
+        ["--pit-diameter-m", "3e-3", "--pit-placement", "direction"],   # no direction
+        ["--pit-diameter-m", "3e-3", "--pit-placement", "direction", "--pit-direction", "1,x,0"],
+        ["--spall-length-m", "1e-3"],                                   # no race
+        ["--spall-race", "outer"],                                      # no length
+        ["--spall-race", "inner", "--spall-clock", "6", "--spall-length-m", "1e-3"],
+        ["--spall-race", "outer", "--spall-clock", "6", "--spall-azimuth-deg", "180",
+         "--spall-length-m", "1e-3"],
+    )],
 ]
 
 
@@ -102,3 +117,23 @@ def test_bench_json_keys(capsys):
         assert r["rhs_evals"] >= 6 * r["steps"]  # Dormand-Prince: 6 new stages per step
         total = r["share_rhs"] + r["share_observe"] + r["share_integrator"]
         assert total == pytest.approx(1.0, abs=1e-9) or r["share_integrator"] == 0.0
+
+
+@pytest.mark.parametrize("radial,extra,inner,outer", [
+    # Condition 1 (pure axial load): the pit on the inner contact track at t = 0 meets the
+    # inner race once per spin period (224 Hz: 4-5 times in 0.02 s). Condition 4: an outer
+    # spall at 6 o'clock meets every ball passing through the load zone (BPFO 497 Hz: about
+    # 10 times) and never the inner race.
+    ("0", ["--pit-diameter-m", "3e-3"], (4, 5), None),
+    ("2000", ["--spall-race", "outer", "--spall-clock", "6", "--spall-length-m", "5e-4"],
+     (0, 0), (8, 11)),
+])
+def test_simulate_with_a_defect(capsys, tmp_path, radial, extra, inner, outer):
+    argv = [*SIMULATE[:-1], str(tmp_path / "run"), *extra]
+    argv[argv.index("--radial-load-n") + 1] = radial
+    out = run_json(capsys, *argv)
+    assert out["status"] == "SUCCESS"
+    assert inner[0] <= out["strikes_inner"] <= inner[1]
+    if outer is not None:
+        assert outer[0] <= out["strikes_outer"] <= outer[1]
+    assert (tmp_path / "run" / "events.parquet").is_file()
