@@ -46,7 +46,9 @@ markdown table), ``OUT/benchmark.json`` and one confusion-matrix PNG per task an
   there are fewer than 2 or more than 8 operating points;
 - ``ball_detectability``: from the in-domain test predictions, per-record accuracy on ball
   records whose defect struck a race (strikes_inner + strikes_outer > 0) and on those where
-  it never did (== 0; near chance by construction).
+  it never did (== 0; near chance by construction), and the accuracy on the never-struck ball
+  records of the train and val splits, which were left out of training and so are held out
+  too (``non_striking_ball_left_out``; ``train`` reports it as well).
 
 Bad input prints one line on stderr (``error: ...``) and exits with code 2.
 """
@@ -208,6 +210,16 @@ def unstruck_records(meta) -> np.ndarray:
     return non_striking
 
 
+def held_out_score(model, held: WindowSet, target: str,
+                   features: np.ndarray | None = None) -> dict[str, Any]:
+    """Accuracy on records left out of training (the never-struck ball records of the train
+    and val splits): ``{"accuracy", "n"}``, accuracy None when there are none."""
+    if len(held) == 0:
+        return {"accuracy": None, "n": 0}
+    m = score(held, model.predict_proba(held, features=features), model.classes, target, target)
+    return {"accuracy": m["accuracy"], "n": m["n"]}
+
+
 def default_train_hop(window: int) -> int:
     """Hop of the training windows when not given: a quarter window (at least 1 sample)."""
     return max(window // 4, 1)
@@ -279,6 +291,9 @@ def cmd_train(args: argparse.Namespace) -> int:
                    "trained_on": str(args.data)}
     save_model(out / MODEL_FILE, model, data_config)
     metrics = score(test, model.predict_proba(test), model.classes, args.target, args.target)
+    held_mask = ~observable & (rec_split != "test")
+    metrics["non_striking_ball_left_out"] = held_out_score(
+        model, windows.select_records(held_mask), args.target)
     metrics.update({"split": "test", "model": {"kind": model.kind, "hparams": model.hparams,
                                               "classes": model.classes},
                     "data": test.metadata(), "train_windows": len(train),
@@ -386,8 +401,8 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
         train_feats = probe.features(train_windows)
         feature_s = time.perf_counter() - t0
 
-        def run(train_mask, test_mask, val_mask, kind=kind, windows=windows, feats=feats,
-                train_windows=train_windows, train_feats=train_feats):
+        def run(train_mask, test_mask, val_mask, held_mask=None, kind=kind, windows=windows,
+                feats=feats, train_windows=train_windows, train_feats=train_feats):
             train = train_windows.select_records(train_mask)
             val = windows.select_records(val_mask)
             test = windows.select_records(test_mask)
@@ -399,13 +414,19 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
                               features=train_feats[train_mask[train_windows.record_index]],
                               val=val, val_features=feats[val_mask[windows.record_index]])
             proba = model.predict_proba(test, features=feats[test_mask[windows.record_index]])
+            extra = {}
+            if held_mask is not None:
+                held = windows.select_records(held_mask)
+                extra["non_striking_ball_left_out"] = held_out_score(
+                    model, held, "label", feats[held_mask[windows.record_index]])
             return score(test, proba, model.classes, "label", "label") | {
                 "train_windows": len(train), "test_windows": len(test),
-                "seconds_per_epoch": float(np.mean([h["seconds"] for h in model.history]))}
+                "seconds_per_epoch": float(np.mean([h["seconds"] for h in model.history]))
+            } | extra
 
         # in-domain
         m = run((rec_split == "train") & observable, rec_split == "test",
-                (rec_split == "val") & observable)
+                (rec_split == "val") & observable, ~observable & (rec_split != "test"))
         task = results["tasks"].setdefault("in_domain", {})
         task[kind] = m
         if m is not None:
@@ -453,7 +474,8 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
         else:
             task[kind] = {k: m.get(k) for k in (
                 "accuracy_striking_ball", "n_striking_ball", "accuracy_non_striking_ball",
-                "n_non_striking_ball", "accuracy_struck", "n_struck")}
+                "n_non_striking_ball", "accuracy_struck", "n_struck",
+                "non_striking_ball_left_out")}
     lines = [f"# Benchmark on `{Path(args.data).name}`", "",
              f"{records.metadata()['records']} records at {records.fs_hz:g} Hz; windows of "
              f"{args.window} samples every {args.hop} (training windows every {train_hop}, "
@@ -470,14 +492,19 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
                      f"{_fmt(m.get('macro_f1'))} | {_fmt(m['per_window']['accuracy'])} | "
                      f"{m.get('n', '–')} | {note} |")
     lines += ["", "## Ball-fault detectability (in-domain test records)", "",
+              "The last two columns: the never-struck ball records of the train and val splits, "
+              "which were left out of training (held out like the test split).", "",
               "| model | struck ball acc. | n | never-struck ball acc. | n | "
-              "accuracy_struck |", "|---|---|---|---|---|---|"]
+              "accuracy_struck | never-struck, left out of training | n |",
+              "|---|---|---|---|---|---|---|---|"]
     for kind in kinds:
         b = results["tasks"]["ball_detectability"].get(kind) or {}
+        left = b.get("non_striking_ball_left_out") or {}
         lines.append(f"| {kind} | {_fmt(b.get('accuracy_striking_ball'))} | "
                      f"{b.get('n_striking_ball', 0)} | "
                      f"{_fmt(b.get('accuracy_non_striking_ball'))} | "
-                     f"{b.get('n_non_striking_ball', 0)} | {_fmt(b.get('accuracy_struck'))} |")
+                     f"{b.get('n_non_striking_ball', 0)} | {_fmt(b.get('accuracy_struck'))} | "
+                     f"{_fmt(left.get('accuracy'))} | {left.get('n', 0)} |")
     lines += ["", "Figures: " + ", ".join(f"[{p.name}]({p.name})"
                                           for p in sorted(out.glob("confusion_*.png"))), ""]
     (out / "benchmark.md").write_text("\n".join(lines))

@@ -369,6 +369,9 @@ def test_unstruck_ball_records_stay_out_of_training_only(synth, trained, tmp_pat
     are left out of training by default, kept with --keep-unstruck, and always scored."""
     default = json.loads((trained["envelope"] / "metrics.json").read_text())
     assert default["unstruck_left_out_of_training"] == len(OPS)
+    # They are scored apart, as held-out records; with no fault signature they are not "ball".
+    assert default["non_striking_ball_left_out"]["n"] == len(OPS)
+    assert default["non_striking_ball_left_out"]["accuracy"] <= 0.5
     out = tmp_path / "keep"
     assert cli.main(["train", "--data", str(synth), "--model", "envelope", "--out", str(out),
                      "--seed", "3", "--quiet", "--keep-unstruck"]) == 0
