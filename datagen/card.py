@@ -133,7 +133,9 @@ def card_text(manifest: dict[str, Any], config: DatasetConfig, figure: str | Non
                        for r in sensor.resonances)
              + f", SNR {'none' if sensor.snr_db is None else f'{sensor.snr_db:g} dB'}"
              + f", shaft 1x {sensor.shaft_1x() or 0}"
-             + f", speed fluctuation {sensor.speed_fluctuation:g}",
+             + f", speed fluctuation {sensor.speed_fluctuation:g}"
+             + f", background noise RMS {sensor.noise() or 0}",
+             "- model: " + ", ".join(f"{k} {v}" for k, v in config.model.resolved().items()),
              f"- failures: {manifest['failures']}"
              + (" (see failures.parquet)" if manifest["failures"] else ""),
              f"- shards: {len(manifest['shards'])} in `records/`", "",

@@ -39,3 +39,25 @@ def test_ball_attitude_stays_accurate_over_a_thousand_revolutions():
         angle = 2.0 * math.atan2(q[1], q[0])
         wrapped = (angle - turned + math.pi) % (2 * math.pi) - math.pi
         assert abs(wrapped) < 1e-3
+
+
+def test_both_baselines_reach_95_percent_on_the_demo(tmp_path):
+    """The classifiers' acceptance on the demo preset (about 5 min on 2 cores to generate):
+    envelope MLP and WDCNN, default settings, accuracy_struck >= 0.95 on the test split; the
+    never-struck ball records, which carry no signature, are reported and near zero."""
+    import json
+    from pathlib import Path
+
+    from baselines import cli as baselines_cli
+    from datagen.__main__ import main as datagen_main
+
+    data = tmp_path / "demo"
+    config = Path(__file__).resolve().parents[1] / "configs" / "demo.toml"
+    assert datagen_main(["--config", str(config), "--out", str(data), "--quiet"]) == 0
+    for kind in ("envelope", "wdcnn"):
+        run = tmp_path / kind
+        assert baselines_cli.main(["train", "--data", str(data), "--model", kind, "--out",
+                                   str(run), "--quiet"]) == 0
+        m = json.loads((run / "metrics.json").read_text())
+        assert m["accuracy_struck"] >= 0.95, (kind, m["confusion_matrix"])
+        assert m["train_seconds"] < 300.0  # the issue's 5 minutes of CPU (a bound, not timing)
