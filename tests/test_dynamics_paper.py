@@ -52,9 +52,12 @@ def _qs_index(result, theta):
 LOAD_CASES = [(c, th, race) for c in (1, 2, 3, 4) for th in (180.0, 360.0)
               for race in ("inner", "outer")]
 # Condition 4 at 360°: the least-loaded ball (7 N and 20 N) keeps its spin axis from the loaded
-# zone (β = 15.2° here against the quasi-static 7.7°) and slides gyroscopically at 0.8 m/s (the
-# paper's v_x is 0.77 m/s), so race control does not hold; we are 12% and 16% below the
-# quasi-static loads (the paper's own Table 4/6 loads are +4% and -8% off the same solution).
+# zone (β = 15.2° here against the quasi-static 7.7°) and slides at 0.8 m/s (the paper's v_x is
+# 0.77 m/s), so race control does not hold and the two race-control hypotheses differ by 48%
+# (see the bracket test below). Its loads there also scatter from pass to pass: over 10 passes
+# (0.3 s) the inner load runs 5.6-11.8 N (mean 8.20, std 1.56) and the outer 18.4-24.2 N (mean
+# 20.77, std 1.47), against the quasi-static 7.76 and 23.13 N; a 2% criterion on a value with a
+# 19% scatter does not hold (the paper's own Table 4/6 loads are +4% and -8% off).
 LOAD_XFAIL = {(4, 360.0, "inner"), (4, 360.0, "outer")}
 
 
