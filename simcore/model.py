@@ -249,19 +249,33 @@ def pit_direction_on_track(quasistatic: QuasiStaticResult, bearing: Bearing, bal
     tuple of 3 floats
         Unit vector from the ball centre to the pit centre, ball-fixed frame [-].
     """
+    q = unit_attitude(attitude)
+    d = np.asarray(pit_direction_at_contact(quasistatic, bearing, ball, race))
+    d = _turned(d, _relative_spin_axis(quasistatic, ball), phase_rad)
+    return tuple(float(v) for v in K.rotate_to_body(q, d[0], d[1], d[2]))
+
+
+def unit_attitude(attitude) -> np.ndarray:
+    """A ball-defect attitude quaternion (w, x, y, z) normalised, or InputError."""
     q = np.asarray(attitude, dtype=float)
     if q.shape != (4,) or not np.isfinite(q).all() or np.linalg.norm(q) == 0:
         raise InputError(f"ball defect attitude: must be a non-zero quaternion (got {attitude!r})")
-    q = q / np.linalg.norm(q)
-    d = np.asarray(pit_direction_at_contact(quasistatic, bearing, ball, race))
+    return q / np.linalg.norm(q)
+
+
+def _relative_spin_axis(quasistatic: QuasiStaticResult, ball: int) -> np.ndarray:
+    """Unit spin axis of ``ball`` relative to the cage at t = 0 (inertial): at the race-control
+    attitude angle β from the bearing axis, tilted outwards (as :func:`initial_state` sets)."""
     psi = quasistatic.azimuth_rad[ball]
     beta = quasistatic.kinematics.attitude_angle_rad[ball]
     e_r = np.array([0.0, -math.sin(psi), math.cos(psi)])
-    axis = -math.cos(beta) * np.array([1.0, 0.0, 0.0]) + math.sin(beta) * e_r
-    # Rodrigues: turn d about the unit spin axis by phase_rad.
-    c, s = math.cos(phase_rad), math.sin(phase_rad)
-    d = d * c + np.cross(axis, d) * s + axis * float(axis @ d) * (1.0 - c)
-    return tuple(float(v) for v in K.rotate_to_body(q, d[0], d[1], d[2]))
+    return -math.cos(beta) * np.array([1.0, 0.0, 0.0]) + math.sin(beta) * e_r
+
+
+def _turned(v: np.ndarray, axis: np.ndarray, angle_rad: float) -> np.ndarray:
+    """``v`` turned about the unit ``axis`` by ``angle_rad`` (Rodrigues)."""
+    c, s = math.cos(angle_rad), math.sin(angle_rad)
+    return v * c + np.cross(axis, v) * s + axis * float(axis @ v) * (1.0 - c)
 
 
 def pit_direction_between_tracks(quasistatic: QuasiStaticResult, bearing: Bearing,
@@ -278,18 +292,15 @@ def pit_direction_between_tracks(quasistatic: QuasiStaticResult, bearing: Bearin
     d = np.asarray(pit_direction_at_contact(quasistatic, bearing, ball, "inner"))
     d_out = np.asarray(pit_direction_at_contact(quasistatic, bearing, ball, "outer"))
     psi = quasistatic.azimuth_rad[ball]
-    beta = quasistatic.kinematics.attitude_angle_rad[ball]
-    e_r = np.array([0.0, -math.sin(psi), math.cos(psi)])
     e_t = np.array([0.0, -math.cos(psi), -math.sin(psi)])
-    axis = -math.cos(beta) * np.array([1.0, 0.0, 0.0]) + math.sin(beta) * e_r
+    axis = _relative_spin_axis(quasistatic, ball)
     lat_in, lat_out = math.asin(float(d @ axis)), math.asin(float(d_out @ axis))
     target = 0.5 * (lat_in + lat_out)
     # Both contact normals and the spin axis lie in the azimuthal plane, so turning about the
     # tangential direction e_t changes the latitude by the angle turned; pick the sense.
     best = None
     for angle in (target - lat_in, lat_in - target):
-        c, s = math.cos(angle), math.sin(angle)
-        turned = d * c + np.cross(e_t, d) * s + e_t * float(e_t @ d) * (1.0 - c)
+        turned = _turned(d, e_t, angle)
         miss = abs(math.asin(max(-1.0, min(1.0, float(turned @ axis)))) - target)
         if best is None or miss < best[0]:
             best = (miss, turned)
@@ -573,11 +584,7 @@ def initial_state(bearing: Bearing, operating: OperatingPoint, params: np.ndarra
         y[o + K.B_POS:o + K.B_POS + 3] = pos + np.array([0.0, 0.0, shift_z])
         y[o + K.B_VEL:o + K.B_VEL + 3] = omega_cage * quasistatic.ball_radial_m[j] * e_t
         if ball_defect is not None and ball_defect.ball == j:
-            q = np.asarray(ball_defect.attitude, dtype=float)
-            if q.shape != (4,) or not np.isfinite(q).all() or np.linalg.norm(q) == 0:
-                raise InputError(f"ball defect attitude: must be a non-zero quaternion "
-                                 f"(got {ball_defect.attitude!r})")
-            y[o + K.B_QUAT:o + K.B_QUAT + 4] = q / np.linalg.norm(q)
+            y[o + K.B_QUAT:o + K.B_QUAT + 4] = unit_attitude(ball_defect.attitude)
         else:
             y[o + K.B_QUAT] = 1.0
         beta = kin.attitude_angle_rad[j]
