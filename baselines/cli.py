@@ -220,9 +220,13 @@ def held_out_score(model, held: WindowSet, target: str,
     return {"accuracy": m["accuracy"], "n": m["n"]}
 
 
-def default_train_hop(window: int) -> int:
-    """Hop of the training windows when not given: a quarter window (at least 1 sample)."""
-    return max(window // 4, 1)
+def training_selection(args: argparse.Namespace, meta) -> tuple[int, np.ndarray]:
+    """``train`` and ``benchmark``: the training hop (``--train-hop``, default a quarter window)
+    and, per record, whether it may be trained or validated on (not a never-struck ball
+    record, unless ``--keep-unstruck``)."""
+    _positive_int("--train-hop", args.train_hop)
+    hop = max(args.window // 4, 1) if args.train_hop is None else args.train_hop
+    return hop, ~unstruck_records(meta) | args.keep_unstruck
 
 
 def best_epoch(history: list[dict[str, Any]]) -> int | None:
@@ -263,14 +267,12 @@ def cmd_train(args: argparse.Namespace) -> int:
     normalize = args.normalize or DEFAULT_NORMALIZE[args.model]
     channels = _channels(args.channels)
     records = load_records(args.data, channels=channels)
-    _positive_int("--train-hop", args.train_hop)
-    train_hop = default_train_hop(args.window) if args.train_hop is None else args.train_hop
+    train_hop, observable = training_selection(args, records.meta)
     windows = make_windows(records, window=args.window, hop=args.hop, normalize=normalize)
     train_windows = make_windows(records, window=args.window, hop=train_hop,
                                  normalize=normalize)
     split = windows.column("split") if len(windows) else np.zeros(0, dtype=object)
     rec_split = records.meta["split"].to_numpy()
-    observable = ~unstruck_records(records.meta) | args.keep_unstruck
     train = train_windows.select_records((rec_split == "train") & observable)
     val = windows.select_records((rec_split == "val") & observable)
     test = windows.select_records(rec_split == "test")
@@ -294,12 +296,11 @@ def cmd_train(args: argparse.Namespace) -> int:
     held_mask = ~observable & (rec_split != "test")
     metrics["non_striking_ball_left_out"] = held_out_score(
         model, windows.select_records(held_mask), args.target)
+    metrics["unstruck_left_out_of_training"] = int(np.sum(held_mask))
     metrics.update({"split": "test", "model": {"kind": model.kind, "hparams": model.hparams,
                                               "classes": model.classes},
                     "data": test.metadata(), "train_windows": len(train),
                     "val_windows": len(val), "best_epoch": best_epoch(model.history),
-                    "unstruck_left_out_of_training": int(np.sum(
-                        (rec_split != "test") & ~observable)),
                     "train_seconds": train_s,
                     "seconds_per_epoch": float(np.mean([h["seconds"]
                                                         for h in model.history]))})
@@ -387,9 +388,7 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
                                "tasks": {}}
     rows: list[tuple[str, str, dict[str, Any] | None, str]] = []
     out.mkdir(parents=True, exist_ok=True)
-    _positive_int("--train-hop", args.train_hop)
-    train_hop = default_train_hop(args.window) if args.train_hop is None else args.train_hop
-    observable = ~unstruck_records(meta) | args.keep_unstruck
+    train_hop, observable = training_selection(args, meta)
     for kind in kinds:
         windows = make_windows(records, window=args.window, hop=args.hop,
                                normalize=DEFAULT_NORMALIZE[kind])
