@@ -81,7 +81,7 @@ top level
     in [0, 10] s/m, default 0.5). The paper's u_sat = 1 m/s makes the traction very soft for a
     small bearing at a few m/s of rolling speed; an EHL traction curve saturates at a
     slide-to-roll ratio of a few per cent (u_sat about 0.1 m/s for CWRU's 6205 at 1797 rpm), at
-    about 25% more integration steps.
+    about 40% more integration steps.
 ``[split]`` (optional; default :data:`datagen.schema.DEFAULT_SPLIT_FRACTIONS`, method hash)
     ``train``, ``val``, ``test`` (all three required when the section is given, each in [0, 1],
     summing to 1 within 1e-9), ``method = "hash"`` (default) or ``"quota"`` (see
