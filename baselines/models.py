@@ -133,6 +133,15 @@ def _train(module: nn.Module, x: torch.Tensor, y: torch.Tensor, *, epochs: int,
     return history
 
 
+def _validation_tensors(model, val: Validation | None
+                        ) -> tuple[torch.Tensor, torch.Tensor] | None:
+    """``(inputs, class indices)`` of the validation windows for :func:`_train`, or None."""
+    if val is None:
+        return None
+    X = model.features(val.windows) if val.features is None else val.features
+    return model.inputs(X), torch.from_numpy(np.asarray(val.y, np.int64))
+
+
 def _predict(module: nn.Module, x: torch.Tensor, batch_size: int = 512) -> np.ndarray:
     module.eval()
     out = []
@@ -203,6 +212,10 @@ class EnvelopeModel:
                                         {k: v[rec] for k, v in mult.items()})
         return np.sign(X) * np.log1p(np.abs(X))
 
+    def inputs(self, X: np.ndarray) -> torch.Tensor:
+        """Network input of features ``X``: standardised with the training statistics."""
+        return self._standardise(X)
+
     def _standardise(self, X: np.ndarray) -> torch.Tensor:
         return torch.from_numpy(((X - self.mean) / self.std).astype(np.float32))
 
@@ -218,13 +231,10 @@ class EnvelopeModel:
         self.std = np.where(sd > 1e-12, sd, 1.0)
         seed_everything(h["seed"], h["threads"])
         self.module = _MLP(X.shape[1], len(self.classes), h["hidden"])
-        val_t = None
-        if val is not None:
-            Xv = self.features(val.windows) if val.features is None else val.features
-            val_t = (self._standardise(Xv), torch.from_numpy(np.asarray(val.y, np.int64)))
         self.history = _train(self.module, self._standardise(X), yt, epochs=h["epochs"],
                               batch_size=h["batch_size"], lr=h["lr"],
-                              weight_decay=h["weight_decay"], seed=h["seed"], val=val_t)
+                              weight_decay=h["weight_decay"], seed=h["seed"],
+                              val=_validation_tensors(self, val))
         return self
 
     def predict_proba(self, windows: WindowSet, features: np.ndarray | None = None
@@ -318,6 +328,10 @@ class WDCNNModel:
         """The windows themselves (``(N, L)`` float32)."""
         return windows.array()
 
+    def inputs(self, X: np.ndarray) -> torch.Tensor:
+        """Network input of windows ``X``: the array itself, contiguous."""
+        return torch.from_numpy(np.ascontiguousarray(X))
+
     def fit(self, windows: WindowSet, y: np.ndarray, features: np.ndarray | None = None,
             val: Validation | None = None) -> WDCNNModel:
         """Train on the windows (``val``: validation windows that choose the epoch)."""
@@ -326,14 +340,10 @@ class WDCNNModel:
         X = self.features(windows) if features is None else features
         seed_everything(h["seed"], h["threads"])
         self.module = WDCNN(h["window"], len(self.classes))
-        val_t = None
-        if val is not None:
-            Xv = self.features(val.windows) if val.features is None else val.features
-            val_t = (torch.from_numpy(np.ascontiguousarray(Xv)),
-                     torch.from_numpy(np.asarray(val.y, np.int64)))
-        self.history = _train(self.module, torch.from_numpy(np.ascontiguousarray(X)), yt,
-                              epochs=h["epochs"], batch_size=h["batch_size"], lr=h["lr"],
-                              weight_decay=h["weight_decay"], seed=h["seed"], val=val_t)
+        self.history = _train(self.module, self.inputs(X), yt, epochs=h["epochs"],
+                              batch_size=h["batch_size"], lr=h["lr"],
+                              weight_decay=h["weight_decay"], seed=h["seed"],
+                              val=_validation_tensors(self, val))
         return self
 
     def predict_proba(self, windows: WindowSet, features: np.ndarray | None = None
@@ -342,7 +352,7 @@ class WDCNNModel:
         if X.shape[0] == 0:
             return np.zeros((0, len(self.classes)))
         torch.set_num_threads(self.hparams["threads"])
-        return _predict(self.module, torch.from_numpy(np.ascontiguousarray(X)))
+        return _predict(self.module, self.inputs(X))
 
     def state(self) -> dict[str, Any]:
         return {"kind": self.kind, "classes": self.classes, "hparams": self.hparams,
