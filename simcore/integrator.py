@@ -726,6 +726,17 @@ def _check_function(name, fn):
         raise TypeError(f"{name}: must be a numba @njit function (got a plain Python callable)")
 
 
+def _check_count(name, value):
+    """An integer >= 1, or InputError naming ``name``."""
+    try:
+        value = operator.index(value)
+    except TypeError:
+        raise InputError(f"{name}: must be an integer (got {value!r})") from None
+    if value < 1:
+        raise InputError(f"{name}: must be >= 1 (got {value})")
+    return value
+
+
 def _check_real(name, value, *, allow_inf=False):
     try:
         v = float(value)
@@ -875,14 +886,7 @@ def integrate(rhs, y0, t_span, *, rtol, atol, fs_out_hz, params=None, work=None,
     if not t0 <= t_out0 <= t_end:
         raise InputError(f"t_out0: must lie in [t0, t_end] = [{t0}, {t_end}] (got {t_out0})")
 
-    if n_observe is None:
-        n_observe = n
-    try:
-        n_observe = operator.index(n_observe)
-    except TypeError:
-        raise InputError(f"n_observe: must be an integer (got {n_observe!r})") from None
-    if n_observe < 1:
-        raise InputError(f"n_observe: must be >= 1 (got {n_observe})")
+    n_observe = _check_count("n_observe", n if n_observe is None else n_observe)
 
     params = np.empty(0) if params is None else params
     work = np.empty(0) if work is None else work
@@ -901,12 +905,7 @@ def integrate(rhs, y0, t_span, *, rtol, atol, fs_out_hz, params=None, work=None,
     fixed_step = bool(fixed_step)
     if fixed_step and not h0 > 0.0:
         raise InputError(f"h0: must be > 0 when fixed_step=True (got {h0})")
-    try:
-        max_steps = operator.index(max_steps)
-    except TypeError:
-        raise InputError(f"max_steps: must be an integer (got {max_steps!r})") from None
-    if max_steps < 1:
-        raise InputError(f"max_steps: must be >= 1 (got {max_steps})")
+    max_steps = _check_count("max_steps", max_steps)
 
     n_out = _n_grid(t_out0, t_end, fs)
     out_t = t_out0 + np.arange(n_out, dtype=np.float64) / fs
