@@ -23,7 +23,7 @@ import pytest
 from numba import njit
 
 from simcore.integrator import Status, integrate, observe_state, status_message
-from simcore.integrator.dopri import _rms_norm_scaled
+from simcore.integrator.explicit import _rms_norm_scaled
 from simcore.integrator.tableau import DP54_A, DP54_B, DP54_B4, DP54_C, DP54_E, DP54_P
 from simcore.jit import cached_njit
 

@@ -13,6 +13,7 @@ import numpy as np
 from simcore.apps import paper
 from simcore.apps.profile import block_group, profile_case, state_blocks, time_kernel_calls
 from simcore.bearing import Bearing
+from simcore.integrator.explicit import EXPLICIT_TABLEAUS
 from simcore.kernels import layout as L
 from simcore.quasistatic import solve_quasistatic
 
@@ -180,7 +181,7 @@ def run_dynamic_benchmark(duration_s: float = 0.05, fs_hz: float = 12000.0,
                            rtol=REFERENCE_RTOL, method=REFERENCE_METHOD)
             row.update(reference_differences(summarise(res, bearing, op),
                                              summarise(ref, bearing, op)))
-        if profile and method == "dopri5":
+        if profile and method in EXPLICIT_TABLEAUS:
             row["profile"] = profile_case(bearing, op, res, rtol, fs_hz)
         results.append(row)
     return results

@@ -12,15 +12,18 @@ Measurement only: nothing here changes an integration. For one benchmark case
   rotor damper, and housing's equations);
 * the cost per step (:func:`step_costs`): RHS evaluations, and the integrator's own arithmetic
   (stage sums, error estimate and norm, finiteness checks), dense output with the observer and
-  the post-step hook, each timed in a jitted loop with Dormand-Prince's own helpers, the rest of
-  the measured wall time per step left unattributed;
+  the post-step hook, each timed in a jitted loop with the explicit kernel's own helpers and
+  the run's tableau, the rest of the measured wall time per step left unattributed;
 * the accepted step sizes, from a replay of the benchmark run through
   :func:`simcore.integrator.integrate` with a post-step hook that also logs each step's time
   (the replay is checked to reproduce the run's steps and final state bit for bit);
 * what bounds the step (:func:`eigen_analysis`): the eigenvalues of a central-difference
-  Jacobian (:func:`numerical_jacobian`) at states along the run, the eigenvalue whose DP5
-  stability limit (:func:`stability_limit`, from the tableau's stability polynomial) is the
-  smallest step, and the state block its eigenvector lives in, in the error norm's scaling.
+  Jacobian (:func:`numerical_jacobian`) at states along the run, the eigenvalue whose
+  stability limit for the run's method (:func:`stability_limit`, from its tableau's stability
+  polynomial) is the smallest step, and the state block its eigenvector lives in, in the error
+  norm's scaling.
+
+Only the explicit methods (``simcore.integrator.explicit.EXPLICIT_TABLEAUS``) are profiled.
 """
 
 from __future__ import annotations
@@ -33,14 +36,15 @@ from numba import njit
 from scipy.optimize import brentq
 
 from simcore.integrator import integrate
-from simcore.integrator.dopri import (
+from simcore.integrator.explicit import (
+    EXPLICIT_TABLEAUS,
     _all_finite,
     _dense_eval,
     _rms_norm_scaled,
     _stage_state,
     _step_error,
 )
-from simcore.integrator.tableau import DP54_A, DP54_B, DP54_N_STAGES
+from simcore.integrator.tableau import DP54_A, DP54_B
 from simcore.kernels import layout as L
 from simcore.kernels.events import bearing_post_step, new_work, work_size
 from simcore.kernels.observe import bearing_observe
@@ -65,17 +69,17 @@ def _observe_loop(t, y, p, w, out, n):
 
 
 @njit
-def _step_arithmetic_loop(y, K, y_stage, y_new, atol, rtol, h, n):
+def _step_arithmetic_loop(a, e, y, K, y_stage, y_new, atol, rtol, h, n):
     """One accepted step's work outside the rhs calls, ``n`` times (as integrate_kernel)."""
     acc = 0.0
-    last = DP54_N_STAGES - 1
+    last = a.shape[0] - 1
     for _ in range(n):
         for s in range(1, last):
-            _stage_state(s, h, y, K, y_stage)
+            _stage_state(a, s, h, y, K, y_stage)
             acc += _all_finite(K[s])
-        _stage_state(last, h, y, K, y_new)
+        _stage_state(a, last, h, y, K, y_new)
         acc += _all_finite(y_new) + _all_finite(K[last])
-        _step_error(h, K, y_stage)
+        _step_error(e, h, K, y_stage)
         acc += _rms_norm_scaled(y_stage, y, y_new, rtol, atol)
         for i in range(y.shape[0]):
             K[0, i] = K[last, i]
@@ -83,9 +87,9 @@ def _step_arithmetic_loop(y, K, y_stage, y_new, atol, rtol, h, n):
 
 
 @njit
-def _dense_observe_loop(t, h, y, K, q, y_out, p, w, out, n):
+def _dense_observe_loop(dense, t, h, y, K, q, y_out, p, w, out, n):
     for _ in range(n):
-        _dense_eval(0.5, h, y, K, q, y_out)
+        _dense_eval(dense, 0.5, h, y, K, q, y_out)
         bearing_observe(t, y_out, p, w, out)
 
 
@@ -411,12 +415,13 @@ def eigen_analysis(jac: np.ndarray, scale: np.ndarray, blocks, coefficients=None
 
 
 def bearing_eigen_analysis(t: float, y: np.ndarray, params: np.ndarray, atol: np.ndarray,
-                           rtol: float) -> dict:
+                           rtol: float, coefficients: np.ndarray | None = None) -> dict:
     """:func:`eigen_analysis` of the bearing model's Jacobian at (t, y): perturbations sized by
     the state or by atol/rtol (:func:`perturbations`), eigenvectors in the error norm's scale
     atol_i + rtol·|y_i|. ``without_ball_blocks`` is the bounding eigenvalue of the Jacobian
     with each ball's own 13×13 diagonal block zeroed: the explicit remainder's bound if a
-    method treated every ball's own dynamics (contacts, traction, pocket) implicitly."""
+    method treated every ball's own dynamics (contacts, traction, pocket) implicitly.
+    ``coefficients``: the stability polynomial of the step limits (default Dormand-Prince's)."""
     work = np.zeros(L.WORK_SIZE)
     dydt = np.zeros_like(y)
 
@@ -428,12 +433,13 @@ def bearing_eigen_analysis(t: float, y: np.ndarray, params: np.ndarray, atol: np
     z = int(params[L.P_BALLS])
     scale = atol + rtol * np.abs(y)
     blocks = state_blocks(z, int(params[L.P_FILTER_CHANNELS]))
-    result = eigen_analysis(jac, scale, blocks)
+    result = eigen_analysis(jac, scale, blocks, coefficients)
     remainder = jac.copy()
     for j in range(z):
         idx = np.arange(L.S_BALLS + L.BALL_STRIDE * j, L.S_BALLS + L.BALL_STRIDE * (j + 1))
         remainder[np.ix_(idx, idx)] = 0.0
-    result["without_ball_blocks"] = eigen_analysis(remainder, scale, blocks)["bounding"]
+    result["without_ball_blocks"] = eigen_analysis(remainder, scale, blocks,
+                                                   coefficients)["bounding"]
     return result
 
 
@@ -443,8 +449,9 @@ def bearing_eigen_analysis(t: float, y: np.ndarray, params: np.ndarray, atol: np
 
 
 def accepted_steps(y0: np.ndarray, params: np.ndarray, atol: np.ndarray, rtol: float,
-                   t_end: float, fs_hz: float, expected_steps: int):
-    """Replay a benchmark run (start at t = 0, no settling) and log its accepted steps.
+                   t_end: float, fs_hz: float, expected_steps: int, method: str = "dopri5"):
+    """Replay a benchmark run (start at t = 0, no settling, integrated with ``method``) and
+    log its accepted steps.
 
     Returns the :class:`~simcore.integrator.IntegrationResult` and the accepted step sizes
     [s] (its default observer and post-step hook, the latter also logging each step's time
@@ -457,17 +464,19 @@ def accepted_steps(y0: np.ndarray, params: np.ndarray, atol: np.ndarray, rtol: f
     n_obs = L.observe_size(int(params[L.P_BALLS]))
     res = integrate(bearing_rhs, y0, (0.0, t_end), rtol=rtol, atol=atol, fs_out_hz=fs_hz,
                     params=params, work=work, observe=bearing_observe, n_observe=n_obs,
-                    t_out0=0.0, post_step=_logging_post_step, max_steps=50_000_000)
+                    t_out0=0.0, post_step=_logging_post_step, max_steps=50_000_000,
+                    method=method)
     times = np.concatenate([[0.0], work[base:base + int(work[-1])]])
     return res, np.diff(times)
 
 
 def step_costs(t: float, y: np.ndarray, params: np.ndarray, atol: np.ndarray, rtol: float,
-               h_s: float, repeat: int = 2000) -> dict:
+               h_s: float, repeat: int = 2000, method: str = "dopri5") -> dict:
     """Seconds of the integrator's own work per step and per output sample, at state y.
 
     ``arithmetic_s``: one step's stage sums, error estimate, error norm, finiteness checks
-    and FSAL copy (Dormand-Prince's own jitted helpers, as ``integrate_kernel`` calls them);
+    and FSAL copy (the explicit kernel's own jitted helpers with ``method``'s tableau, as
+    ``integrate_kernel`` calls them);
     ``dense_observe_s``: one output sample's dense-output interpolation and observer call;
     ``post_step_s``: one post-step hook (quaternion renormalisation, defect-contact log).
     """
@@ -475,13 +484,15 @@ def step_costs(t: float, y: np.ndarray, params: np.ndarray, atol: np.ndarray, rt
     work = np.zeros(L.WORK_SIZE)
     dydt = np.zeros(n)
     bearing_rhs(t, y, params, work, dydt)
-    K = np.tile(dydt, (DP54_N_STAGES, 1))
-    ys, yn, q = np.empty(n), np.empty(n), np.empty(DP54_N_STAGES)
+    tab = EXPLICIT_TABLEAUS[method]
+    stages = tab.a.shape[0]
+    K = np.tile(dydt, (stages, 1))
+    ys, yn, q = np.empty(n), np.empty(n), np.empty(stages)
     out = np.zeros(L.observe_size(int(params[L.P_BALLS])))
-    arithmetic = _best_time(lambda k: _step_arithmetic_loop(y, K, ys, yn, atol, rtol, h_s, k),
-                            repeat)
-    dense = _best_time(lambda k: _dense_observe_loop(t, h_s, y, K, q, ys, params, work, out,
-                                                     k), repeat)
+    arithmetic = _best_time(lambda k: _step_arithmetic_loop(tab.a, tab.e, y, K, ys, yn, atol,
+                                                            rtol, h_s, k), repeat)
+    dense = _best_time(lambda k: _dense_observe_loop(tab.p, t, h_s, y, K, q, ys, params, work,
+                                                     out, k), repeat)
     y_copy = y.copy()
     post = _best_time(lambda k: _post_step_loop(t, y_copy, params, work, k), repeat)
     return {"arithmetic_s": arithmetic, "dense_observe_s": dense, "post_step_s": post}
@@ -517,8 +528,9 @@ def profile_case(bearing, operating, result, rtol: float, fs_hz: float,
     dict
         ``rhs`` (:func:`rhs_breakdown` at the final state), ``per_step`` (counts, µs per step,
         shares of the wall time, step sizes [s]), ``replay_identical``, ``eigen`` (one
-        :func:`bearing_eigen_analysis` per probe, with its ``t_s``), and ``dp5_real_limit``,
-        ``dp5_imag_limit`` (h·|λ| on the negative real and the imaginary axis [-]).
+        :func:`bearing_eigen_analysis` per probe, with its ``t_s``), ``method`` (the run's),
+        and ``real_limit``, ``imag_limit`` (its h·|λ| on the negative real and the imaginary
+        axis [-]).
     """
     from simcore.model import initial_state, state_tolerances
     from simcore.simulate import simulate
@@ -529,11 +541,14 @@ def profile_case(bearing, operating, result, rtol: float, fs_hz: float,
     atol = state_tolerances(bearing, rtol / 1e-6)
     y0 = initial_state(bearing, operating, params, result.quasistatic)
 
+    method = result.method
+    tab = EXPLICIT_TABLEAUS[method]
+    c = stability_polynomial(tab.a, tab.a[-1])  # FSAL: the weights are the last row
     rhs = rhs_breakdown(t_end, y_end, params, repeat)
-    replay, h = accepted_steps(y0, params, atol, rtol, t_end, fs_hz, result.steps)
+    replay, h = accepted_steps(y0, params, atol, rtol, t_end, fs_hz, result.steps, method)
     identical = (replay.steps == result.steps and replay.rhs_evals == result.rhs_evals
                  and bool(np.array_equal(replay.y, result.final_state)))
-    costs = step_costs(t_end, y_end, params, atol, rtol, float(np.median(h)), repeat)
+    costs = step_costs(t_end, y_end, params, atol, rtol, float(np.median(h)), repeat, method)
 
     steps = result.steps
     attempted = steps + result.rejected_steps
@@ -565,15 +580,14 @@ def profile_case(bearing, operating, result, rtol: float, fs_hz: float,
             t_p, y_p = t_end, y_end
         else:
             run = simulate(bearing, operating, duration_s=frac * t_end, settle_s=0.0,
-                           fs_hz=fs_hz, rtol=rtol)
+                           fs_hz=fs_hz, rtol=rtol, method=method)
             t_p, y_p = run.simulated_s, run.final_state
-        eig = bearing_eigen_analysis(t_p, y_p, params, atol, rtol)
+        eig = bearing_eigen_analysis(t_p, y_p, params, atol, rtol, c)
         eig["t_s"] = t_p
         probes.append(eig)
-    c = stability_polynomial()
     return {"rhs": rhs, "per_step": per_step, "replay_identical": identical, "eigen": probes,
-            "dp5_real_limit": stability_limit(math.pi, c),
-            "dp5_imag_limit": stability_limit(0.5 * math.pi, c)}
+            "method": method, "real_limit": stability_limit(math.pi, c),
+            "imag_limit": stability_limit(0.5 * math.pi, c)}
 
 
 def _top_group(e: dict) -> str:

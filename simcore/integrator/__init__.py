@@ -1,14 +1,15 @@
 """The adaptive integrators of the dynamic model, jitted with numba: explicit Dormand-Prince 5(4)
-(the default and the reference) and the Rosenbrock-W method ROS34PW2, linearly implicit in
-blocks of states the model names (:mod:`.rosenbrock`).
+(the reference) and Bogacki-Shampine 3(2) (``"rk23"``), and the Rosenbrock-W method ROS34PW2,
+linearly implicit in blocks of states the model names (:mod:`.rosenbrock`).
 
-Solves ``y' = f(t, y)`` for a few hundred float64 states with the Dormand & Prince (1980)
-embedded Runge-Kutta pair RK5(4)7M: a 7-stage, FSAL ("first same as last") method that
-advances with the 5th-order solution (local extrapolation) and controls the step with the
-difference to the embedded 4th-order solution. Samples are produced on a uniform output grid
-with the free 4th-order continuous extension of the pair (Hairer, Nørsett & Wanner, *Solving
-Ordinary Differential Equations I*, 2nd ed. 1993, Sect. II.6, and the dense output of
-Hairer's ``DOPRI5`` code).
+Solves ``y' = f(t, y)`` for a few hundred float64 states. The explicit methods are embedded
+FSAL ("first same as last") Runge-Kutta pairs run by one kernel (:mod:`.explicit`) that
+advances with the higher-order solution (local extrapolation) and controls the step with the
+difference to the embedded one: Dormand & Prince (1980) RK5(4)7M, 7 stages, 6 rhs calls a
+step, with the free 4th-order continuous extension (Hairer, Nørsett & Wanner, *Solving
+Ordinary Differential Equations I*, 2nd ed. 1993, Sect. II.6, and Hairer's ``DOPRI5``), and
+Bogacki & Shampine (1989) RK3(2), 4 stages, 3 rhs calls a step, with its cubic Hermite dense
+output (MATLAB's ``ode23``, scipy's ``RK23``). Samples are produced on a uniform output grid.
 
 Kernel interface
 ----------------
@@ -35,7 +36,8 @@ Modules
 - :mod:`.controller`: the step-size controller's constants;
 - :mod:`.stepping`: the step loop's shared helpers (trial step, floor, PI update);
 - :mod:`.status`: :class:`Status`, how a run ends;
-- :mod:`.dopri`: the Dormand-Prince kernel (allocation-free loop; caching explained there);
+- :mod:`.explicit`: the explicit Runge-Kutta kernel, one for every FSAL pair of
+  :mod:`.tableau` (allocation-free loop; caching explained there);
 - :mod:`.rosenbrock`: the Rosenbrock-W kernel; :mod:`.blocks` its block-diagonal T and W
   (forward-difference blocks by colour groups, small LU);
 - :mod:`.api`: :func:`integrate`, the validating public wrapper, and its result.

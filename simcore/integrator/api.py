@@ -16,7 +16,7 @@ from numba.extending import is_jitted
 
 from simcore.errors import InputError
 from simcore.integrator.controller import JACOBIAN_MAX_AGE
-from simcore.integrator.dopri import integrate_kernel
+from simcore.integrator.explicit import EXPLICIT_TABLEAUS, integrate_kernel
 from simcore.integrator.rosenbrock import integrate_rosw_kernel
 from simcore.integrator.status import Status, status_message
 from simcore.jit import cached_njit
@@ -24,10 +24,11 @@ from simcore.jit import cached_njit
 DEFAULT_MAX_STEPS = 10_000_000
 """Default bound on the number of attempted (accepted + rejected) steps [-]."""
 
-METHODS = ("dopri5", "ros34pw2")
-"""The integration methods: ``"dopri5"``, explicit Dormand-Prince 5(4)
-(:mod:`simcore.integrator.dopri`), and ``"ros34pw2"``, the Rosenbrock-W method of Rang &
-Angermann (2005), linearly implicit in the stiff blocks (:mod:`simcore.integrator.rosenbrock`)."""
+METHODS = ("dopri5", "rk23", "ros34pw2")
+"""The integration methods: ``"dopri5"``, explicit Dormand-Prince 5(4), and ``"rk23"``,
+explicit Bogacki-Shampine 3(2) (both :mod:`simcore.integrator.explicit`), and ``"ros34pw2"``,
+the Rosenbrock-W method of Rang & Angermann (2005), linearly implicit in the stiff blocks
+(:mod:`simcore.integrator.rosenbrock`)."""
 
 _jit_cached = cached_njit(tuple(sorted(Path(__file__).resolve().parent.glob("*.py"))),
                           nogil=True)
@@ -98,11 +99,11 @@ class IntegrationResult:
     method : str
         The method that ran (one of :data:`METHODS`).
     jacobian_evals : int
-        Evaluations of the refreshed Jacobian blocks (0 for ``"dopri5"``); their rhs calls
+        Evaluations of the refreshed Jacobian blocks (0 for the explicit methods); their rhs calls
         are counted in ``rhs_evals``.
     error_share : ndarray of float64, shape (n,), or None
         ``"ros34pw2"``: each component's share of the squared scaled error over the attempted
-        steps [-] (sums to 1): the states that bound the step. None for ``"dopri5"``.
+        steps [-] (sums to 1): the states that bound the step. None for the explicit methods.
     """
 
     status: Status
@@ -384,9 +385,9 @@ def integrate(rhs, y0, t_span, *, rtol, atol, fs_out_hz, params=None, work=None,
     jacobian_max_age = _check_count("jacobian_max_age", jacobian_max_age)
     block_index, block_size, block_group = _block_arrays(stiff_blocks, block_groups,
                                                          constant_blocks, n)
-    if method == "dopri5" and block_size.size:
+    if method in EXPLICIT_TABLEAUS and block_size.size:
         raise InputError("stiff_blocks, constant_blocks: only the implicit method "
-                         "'ros34pw2' takes blocks (method is 'dopri5')")
+                         f"'ros34pw2' takes blocks (method is {method!r})")
 
     n_out = _n_grid(t_out0, t_end, fs)
     out_t = t_out0 + np.arange(n_out, dtype=np.float64) / fs
@@ -394,10 +395,11 @@ def integrate(rhs, y0, t_span, *, rtol, atol, fs_out_hz, params=None, work=None,
 
     n_jac = 0
     error_share = None
-    if method == "dopri5":
+    if method in EXPLICIT_TABLEAUS:
         (code, t_last, y_last, h_next, steps, rejected, rhs_evals,
          n_out_valid) = integrate_kernel(
-            rhs, observe, post_step, t0, y0, t_end, rtol, atol_arr, h0, h_min, h_max,
+            *EXPLICIT_TABLEAUS[method], rhs, observe, post_step, t0, y0, t_end, rtol,
+            atol_arr, h0, h_min, h_max,
             np.int64(max_steps), fixed_step, params, work, t_out0, fs, out,
         )
     else:

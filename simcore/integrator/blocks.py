@@ -140,7 +140,7 @@ def difference_blocks(rhs, t, y, f0, params, work, atol, rtol, block_index, bloc
     i is ``FD_RELATIVE_STEP·max(|y_i|, atol_i/rtol)`` (the scale at which the error test
     turns from absolute to relative). Returns the number of
     rhs evaluations made. Not cached on purpose: it takes a jitted function (see
-    :mod:`simcore.integrator.dopri`).
+    :mod:`simcore.integrator.explicit`).
     """
     n_colours = 0
     for b in range(block_size.shape[0]):

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from simcore.integrator.tableau import DP54_ERROR_ORDER, ROS34PW2_ERROR_ORDER
+from simcore.integrator.tableau import BS32_ERROR_ORDER, DP54_ERROR_ORDER, ROS34PW2_ERROR_ORDER
 
 SAFETY = 0.9
 """Safety factor on the optimal step-size factor [-] (scipy, Hairer)."""
@@ -60,6 +60,26 @@ EPS = float(np.finfo(np.float64).eps)
 FIXED_STEP_STRETCH = 1.0 + 1e-9
 """Fixed-step mode: the last step absorbs the round-off in t [-]."""
 
+
+# --- Bogacki-Shampine 3(2) ("rk23"): a PI controller for a stability-bound step ------------
+
+RK23_ERROR_EXPONENT = 1.0 / (BS32_ERROR_ORDER + 1)
+"""1/3: the error estimate is O(h^3) (local error of the 2nd-order embedded solution) [-]."""
+
+RK23_PI_BETA2 = 0.08
+"""PI controller of rk23: exponent on the previous accepted error norm [-]: twice DOPRI5's,
+the upper end Hairer's DOPRI5 documents for "more stable" step control. The bearing's step is
+stability-bound (a ball's contact mode on the edge of the stability region), where the
+controller's damping decides how many steps are rejected."""
+
+RK23_PI_BETA1 = 0.2
+"""PI controller of rk23: exponent on the current error norm [-] (0.6/k with k = 3, below
+the 1/k - 0.75·beta2 = 0.273 of the DOPRI5 construction). Chosen from the bench cases (0.1 s,
+rtol 1e-4, one core; RTF of niu2017 conditions 1-4 and the 6205): (0.273, 0.08) 0.240, 0.212,
+0.235, 0.218, 0.200, with 926-3593 rejected steps; (0.2, 0.08) 0.224, 0.219, 0.232, 0.231,
+0.236, with 0-2071; (0.15, 0.08) 0.219, 0.202, 0.244, 0.193, 0.277; (0.233, 0.133)
+(Gustafsson's 0.7/k, 0.4/k) 0.174, 0.162, 0.159, 0.189, 0.258. (0.2, 0.08) has the best
+worst case."""
 
 # --- The Rosenbrock-W method (ROS34PW2): the same PI controller on its error order ----------
 

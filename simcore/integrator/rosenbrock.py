@@ -11,7 +11,7 @@ with the coefficients of :mod:`simcore.integrator.tableau` (``ROS34PW2_*``). Out
 T = 0 and the method is an explicit 4-stage Runge-Kutta method of order 3 (stability bounded by
 those states); inside, it is L-stable when T is the blocks' Jacobian. The first stage is
 f(t_n, y_n), the derivative computed at the end of the previous step (the FSAL convention of
-:mod:`simcore.integrator.dopri`), so a step costs three rhs calls plus f(t_{n+1}, y_{n+1}),
+:mod:`simcore.integrator.explicit`), so a step costs three rhs calls plus f(t_{n+1}, y_{n+1}),
 which also serves the dense output: the cubic Hermite interpolant through y_n, y_{n+1},
 f_n and f_{n+1} (Hairer, Nørsett & Wanner 1993, Sect. II.6, Eq. (6.7)), of order 3 like the
 method.
@@ -19,7 +19,7 @@ method.
 The Jacobian blocks are forward differences, refreshed every
 :data:`~simcore.integrator.controller.JACOBIAN_MAX_AGE` accepted steps and after a rejected
 step taken with an older one; W is refactored whenever h changes. Not cached on disk (it takes
-jitted functions: see :mod:`simcore.integrator.dopri`).
+jitted functions: see :mod:`simcore.integrator.explicit`).
 """
 
 from __future__ import annotations
@@ -34,12 +34,13 @@ from simcore.integrator.controller import (
     ERROR_FILTER,
     MAX_NONFINITE_REJECTS,
     MIN_FACTOR,
+    PI_BETA2,
     PI_ERR_PREV_FLOOR,
     ROSW_ERROR_EXPONENT,
     ROSW_PI_BETA1,
     SAFETY,
 )
-from simcore.integrator.dopri import (
+from simcore.integrator.explicit import (
     STATUS_MAX_STEPS,
     STATUS_NONFINITE,
     STATUS_STEP_UNDERFLOW,
@@ -84,7 +85,7 @@ def integrate_rosw_kernel(rhs, observe, post_step, t0, y0, t_end, rtol, atol, h0
     """Integrate ``y' = rhs(t, y)`` from t0 to t_end with the Rosenbrock-W method ROS34PW2.
 
     The arguments up to ``out`` and the returned tuple are those of
-    :func:`simcore.integrator.dopri.integrate_kernel` (the tuple has one more entry, the
+    :func:`simcore.integrator.explicit.integrate_kernel` (the tuple has one more entry, the
     number of Jacobian evaluations, last). No input validation (see
     :func:`simcore.integrator.integrate`).
 
@@ -296,7 +297,7 @@ def integrate_rosw_kernel(rhs, observe, post_step, t0, y0, t_end, rtol, atol, h0
 
         if not fixed_step:
             h, err_prev = pi_next_step(h, h_try, t_new, t_end, h_max, err_norm, err_prev,
-                                       rejected_last, ROSW_PI_BETA1)
+                                       rejected_last, ROSW_PI_BETA1, PI_BETA2)
             rejected_last = False
 
     return STATUS_SUCCESS, t, y, h, n_steps, n_rejected, n_rhs, k_out, n_jac

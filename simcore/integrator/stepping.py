@@ -1,8 +1,8 @@
-"""Helpers of the step loop that both kernels share: the start (samples at t0, the first step),
+"""Helpers of the step loop that the kernels share: the start (samples at t0, the first step),
 the trial step, its floor, the PI update.
 
 Those that take no jitted function are cached on disk, stamped with the integrator's sources;
-those that do are not (see :mod:`simcore.integrator.dopri`).
+those that do are not (see :mod:`simcore.integrator.explicit`).
 """
 
 from __future__ import annotations
@@ -19,7 +19,6 @@ from simcore.integrator.controller import (
     LAST_STEP_STRETCH,
     MAX_FACTOR,
     MIN_FACTOR,
-    PI_BETA2,
     PI_ERR_PREV_FLOOR,
     SAFETY,
 )
@@ -66,14 +65,16 @@ def error_norm_and_share(x, y_a, y_b, rtol, atol, share):
 
 
 @_jit_cached
-def pi_next_step(h, h_try, t_new, t_end, h_max, err_norm, err_prev, rejected_last, beta1):
+def pi_next_step(h, h_try, t_new, t_end, h_max, err_norm, err_prev, rejected_last, beta1,
+                 beta2):
     """The PI controller after an accepted step (:mod:`simcore.integrator.controller`): the
-    next step [s] and the error norm to remember [-]. ``beta1`` is the method's exponent on
-    the current error norm (PI_BETA1 or ROSW_PI_BETA1)."""
+    next step [s] and the error norm to remember [-]. ``beta1`` and ``beta2`` are the method's
+    exponents on the current and the previous error norm (PI_BETA1 and PI_BETA2 for
+    Dormand-Prince, RK23_PI_BETA1 and RK23_PI_BETA2, ROSW_PI_BETA1 and PI_BETA2)."""
     if err_norm == 0.0:
         factor = MAX_FACTOR
     else:
-        factor = SAFETY * err_norm ** (-beta1) * err_prev ** PI_BETA2
+        factor = SAFETY * err_norm ** (-beta1) * err_prev ** beta2
         factor = min(MAX_FACTOR, max(MIN_FACTOR, factor))
     if rejected_last:
         factor = min(factor, 1.0)

@@ -1,8 +1,9 @@
-"""The integrators' tableaus: Dormand & Prince (1980) RK5(4)7M with its dense output, and the
-Rosenbrock-W method ROS34PW2 of Rang & Angermann (2005).
+"""The integrators' tableaus: Dormand & Prince (1980) RK5(4)7M and Bogacki & Shampine (1989)
+RK3(2) with their dense output, and the Rosenbrock-W method ROS34PW2 of Rang & Angermann
+(2005).
 
 Module constants, read-only, checked against their order conditions in
-``tests/test_integrator.py`` and ``tests/test_rosenbrock.py``.
+``tests/test_integrator.py``, ``tests/test_rk23.py`` and ``tests/test_rosenbrock.py``.
 """
 
 from __future__ import annotations
@@ -82,6 +83,61 @@ It is the power-basis form of Hairer's DOPRI5 ``CONTD5`` interpolant (Shampine's
 with the coefficients d_i of Hairer, Nørsett & Wanner 1993, Sect. II.6): it interpolates
 y_n, y_{n+1}, f_n and f_{n+1} and satisfies the order conditions up to order 4 for every theta.
 """
+
+
+# --- Bogacki-Shampine 3(2) -----------------------------------------------------------------
+# Bogacki & Shampine, "A 3(2) pair of Runge-Kutta formulas", Appl. Math. Lett. 2 (1989)
+# 321-325: 3 stages of order 3 plus the FSAL stage f(t + h, y_1) that the embedded 2nd-order
+# solution uses, so a step costs 3 rhs calls (MATLAB's ode23, scipy's RK23). Its stability
+# polynomial is 1 + z + z²/2 + z³/6: |R| <= 1 up to h·|λ| = 2.18 at 96° from the positive real
+# axis (a contact mode with damping ratio 0.11), 0.73 a call against Dormand-Prince's 2.72 over
+# 6 calls, 0.45 (docs/model.md §6).
+
+BS32_N_STAGES = 4
+"""Number of stages (the 4th is f(t + h, y_new), reused as the next step's 1st: FSAL)."""
+
+BS32_ORDER = 3
+"""Order of the propagated solution (local extrapolation)."""
+
+BS32_ERROR_ORDER = 2
+"""Order of the embedded solution whose difference is the error estimate."""
+
+BS32_C = np.array([0.0, 0.5, 0.75, 1.0], dtype=np.float64)
+"""Stage nodes c_i [-] (fractions of the step)."""
+
+BS32_A = np.array(
+    [
+        [0.0, 0.0, 0.0, 0.0],
+        [0.5, 0.0, 0.0, 0.0],
+        [0.0, 0.75, 0.0, 0.0],
+        [2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0, 0.0],
+    ],
+    dtype=np.float64,
+)
+"""Runge-Kutta matrix a_ij [-], shape (4, 4), strictly lower triangular."""
+
+BS32_B = np.array([2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0, 0.0], dtype=np.float64)
+"""Weights b_i [-] of the 3rd-order solution (equal to the last row of A: FSAL)."""
+
+BS32_B2 = np.array([7.0 / 24.0, 1.0 / 4.0, 1.0 / 3.0, 1.0 / 8.0], dtype=np.float64)
+"""Weights b*_i [-] of the embedded 2nd-order solution."""
+
+BS32_E = np.array([-5.0 / 72.0, 1.0 / 12.0, 1.0 / 9.0, -1.0 / 8.0], dtype=np.float64)
+"""Error weights e_i = b_i - b*_i [-]; the local error estimate is h * sum_i e_i k_i."""
+
+BS32_P = np.array(
+    [
+        [1.0, -4.0 / 3.0, 5.0 / 9.0],
+        [0.0, 1.0, -2.0 / 3.0],
+        [0.0, 4.0 / 3.0, -8.0 / 9.0],
+        [0.0, -1.0, 1.0],
+    ],
+    dtype=np.float64,
+)
+"""Dense-output coefficients [-], shape (4, 3): the cubic Hermite interpolant of y_n, y_{n+1},
+f_n = k_1 and f_{n+1} = k_4, in the form of :data:`DP54_P`
+(``b_i(theta) = sum_m P[i, m] * theta**(m + 1)``): ``b_i(θ) = (3θ² - 2θ³)·b_i`` plus
+``θ - 2θ² + θ³`` for k_1 and ``θ³ - θ²`` for k_4. Of order 3 for every theta, as the method."""
 
 
 # --- ROS34PW2 ------------------------------------------------------------------------------
@@ -164,7 +220,8 @@ ROS34PW2_M_ERROR = (ROS34PW2_B - ROS34PW2_B_HAT) @ _GAMMA_INV
 
 del _GAMMA_INV
 
-for _arr in (DP54_A, DP54_B, DP54_B4, DP54_C, DP54_E, DP54_P, ROS34PW2_ALPHA,
+for _arr in (DP54_A, DP54_B, DP54_B4, DP54_C, DP54_E, DP54_P, BS32_A, BS32_B, BS32_B2, BS32_C,
+             BS32_E, BS32_P, ROS34PW2_ALPHA,
              ROS34PW2_GAMMA_IJ, ROS34PW2_B, ROS34PW2_B_HAT, ROS34PW2_C, ROS34PW2_A_T,
              ROS34PW2_C_T, ROS34PW2_M, ROS34PW2_M_ERROR):
     _arr.setflags(write=False)

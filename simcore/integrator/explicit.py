@@ -1,4 +1,10 @@
-"""The jitted Dormand-Prince 5(4) kernel: the step loop, its error estimate and dense output.
+"""The jitted explicit Runge-Kutta kernel: the step loop, its error estimate and dense output.
+
+One kernel for every explicit embedded pair with the FSAL property ("first same as last": the
+last stage is f at the new solution, reused as the next step's first), its tableau passed as
+arrays (:class:`ExplicitTableau`, :data:`EXPLICIT_TABLEAUS`): Dormand & Prince 5(4) and
+Bogacki & Shampine 3(2) (:mod:`simcore.integrator.tableau`), each with its own step-size
+controller constants (:mod:`simcore.integrator.controller`).
 
 Allocates its work arrays once, then runs an allocation-free loop (see :mod:`simcore.integrator`
 for the interface of the functions it takes). The array helpers are cached on disk, stamped
@@ -12,6 +18,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -21,7 +28,11 @@ from simcore.integrator.controller import (
     MAX_NONFINITE_REJECTS,
     MIN_FACTOR,
     PI_BETA1,
+    PI_BETA2,
     PI_ERR_PREV_FLOOR,
+    RK23_ERROR_EXPONENT,
+    RK23_PI_BETA1,
+    RK23_PI_BETA2,
     SAFETY,
 )
 from simcore.integrator.status import Status
@@ -32,7 +43,16 @@ from simcore.integrator.stepping import (
     step_below_floor,
     trial_step,
 )
-from simcore.integrator.tableau import DP54_A, DP54_C, DP54_E, DP54_N_STAGES, DP54_P
+from simcore.integrator.tableau import (
+    BS32_A,
+    BS32_C,
+    BS32_E,
+    BS32_P,
+    DP54_A,
+    DP54_C,
+    DP54_E,
+    DP54_P,
+)
 from simcore.jit import cached_njit
 
 #: Every file the integrator's cached helpers are compiled from.
@@ -44,6 +64,33 @@ STATUS_SUCCESS = int(Status.SUCCESS)
 STATUS_STEP_UNDERFLOW = int(Status.STEP_UNDERFLOW)
 STATUS_NONFINITE = int(Status.NONFINITE)
 STATUS_MAX_STEPS = int(Status.MAX_STEPS)
+
+
+class ExplicitTableau(NamedTuple):
+    """An explicit FSAL pair as the kernel takes it, with its controller constants.
+
+    ``a`` (s, s) strictly lower triangular, its last row the propagated weights (FSAL); ``c``
+    (s,) the nodes; ``e`` (s,) the error weights (propagated minus embedded); ``p`` (s, m) the
+    dense-output coefficients, ``b_i(θ) = Σ_k p[i, k]·θ^(k+1)``; ``error_exponent`` 1/(q+1) for
+    an embedded order q (after a rejected step); ``beta1``, ``beta2`` the PI controller's
+    exponents on the current and the previous error norm [-].
+    """
+
+    a: np.ndarray
+    c: np.ndarray
+    e: np.ndarray
+    p: np.ndarray
+    error_exponent: float
+    beta1: float
+    beta2: float
+
+
+#: The explicit methods of :func:`simcore.integrator.integrate`, by name.
+EXPLICIT_TABLEAUS = {
+    "dopri5": ExplicitTableau(DP54_A, DP54_C, DP54_E, DP54_P, ERROR_EXPONENT, PI_BETA1, PI_BETA2),
+    "rk23": ExplicitTableau(BS32_A, BS32_C, BS32_E, BS32_P, RK23_ERROR_EXPONENT, RK23_PI_BETA1,
+                            RK23_PI_BETA2),
+}
 
 
 @_jit_cached
@@ -68,22 +115,23 @@ def _rms_norm_scaled(x, y_a, y_b, rtol, atol):
 
 
 @_jit_cached
-def _dense_weights(theta, q):
-    """Fill ``q[i] = b_i(theta) = sum_m P[i, m] theta**(m+1)`` (Horner)."""
-    for i in range(DP54_N_STAGES):
-        q[i] = theta * (
-            DP54_P[i, 0] + theta * (DP54_P[i, 1] + theta * (DP54_P[i, 2] + theta * DP54_P[i, 3]))
-        )
+def _dense_weights(p, theta, q):
+    """Fill ``q[i] = b_i(theta) = sum_m p[i, m] theta**(m+1)`` (Horner)."""
+    for i in range(p.shape[0]):
+        acc = p[i, p.shape[1] - 1]
+        for m in range(p.shape[1] - 2, -1, -1):
+            acc = p[i, m] + theta * acc
+        q[i] = theta * acc
 
 
 @_jit_cached
-def _dense_eval(theta, h, y, K, q, y_out):
+def _dense_eval(p, theta, h, y, K, q, y_out):
     """Dense output: ``y_out = y + h * sum_i b_i(theta) K[i]``."""
-    _dense_weights(theta, q)
+    _dense_weights(p, theta, q)
     n = y.shape[0]
     for i in range(n):
         y_out[i] = y[i]
-    for s in range(DP54_N_STAGES):
+    for s in range(p.shape[0]):
         w = h * q[s]
         if w != 0.0:
             for i in range(n):
@@ -91,26 +139,26 @@ def _dense_eval(theta, h, y, K, q, y_out):
 
 
 @_jit_cached
-def _stage_state(s, h, y, K, y_out):
-    """``y_out = y + h * sum_{j<s} A[s, j] K[j]`` (the argument of stage s)."""
+def _stage_state(a, s, h, y, K, y_out):
+    """``y_out = y + h * sum_{j<s} a[s, j] K[j]`` (the argument of stage s)."""
     n = y.shape[0]
     for i in range(n):
         y_out[i] = y[i]
     for j in range(s):
-        w = h * DP54_A[s, j]
+        w = h * a[s, j]
         if w != 0.0:
             for i in range(n):
                 y_out[i] += w * K[j, i]
 
 
 @_jit_cached
-def _step_error(h, K, err):
-    """``err = h * sum_i E[i] K[i]`` (local error estimate, state units)."""
+def _step_error(e, h, K, err):
+    """``err = h * sum_i e[i] K[i]`` (local error estimate, state units)."""
     n = err.shape[0]
     for i in range(n):
         err[i] = 0.0
-    for s in range(DP54_N_STAGES):
-        w = h * DP54_E[s]
+    for s in range(e.shape[0]):
+        w = h * e[s]
         if w != 0.0:
             for i in range(n):
                 err[i] += w * K[s, i]
@@ -122,15 +170,18 @@ def _step_error(h, K, err):
 
 
 @njit(cache=False, nogil=True)
-def integrate_kernel(rhs, observe, post_step, t0, y0, t_end, rtol, atol, h0, h_min, h_max,
-                      max_steps, fixed_step, params, work, t_out0, fs_out, out):
-    """Integrate ``y' = rhs(t, y)`` from t0 to t_end with Dormand-Prince 5(4).
+def integrate_kernel(a, c, e, p, error_exponent, beta1, beta2, rhs, observe, post_step, t0,
+                     y0, t_end, rtol, atol, h0, h_min, h_max, max_steps, fixed_step, params,
+                     work, t_out0, fs_out, out):
+    """Integrate ``y' = rhs(t, y)`` from t0 to t_end with the explicit FSAL pair (a, c, e, p).
 
     No input validation (see :func:`integrate`). Allocates its work arrays once, then runs an
     allocation-free loop.
 
     Parameters
     ----------
+    a, c, e, p, error_exponent, beta1, beta2
+        The pair and its controller constants (the fields of :class:`ExplicitTableau`).
     rhs : jitted function
         ``rhs(t, y, params, work, dydt) -> None``.
     observe : jitted function
@@ -191,11 +242,12 @@ def integrate_kernel(rhs, observe, post_step, t0, y0, t_end, rtol, atol, h0, h_m
     n_out = out.shape[0]
 
     # --- the only allocations ---------------------------------------------------------------
-    K = np.empty((DP54_N_STAGES, n), dtype=np.float64)
+    n_stages = a.shape[0]
+    K = np.empty((n_stages, n), dtype=np.float64)
     y = np.empty(n, dtype=np.float64)
     y_new = np.empty(n, dtype=np.float64)
     y_stage = np.empty(n, dtype=np.float64)  # stage argument / error estimate / interpolant
-    q = np.empty(DP54_N_STAGES, dtype=np.float64)
+    q = np.empty(n_stages, dtype=np.float64)
 
     for i in range(n):
         y[i] = y0[i]
@@ -233,28 +285,28 @@ def integrate_kernel(rhs, observe, post_step, t0, y0, t_end, rtol, atol, h0, h_m
 
         h_try, t_new = trial_step(t, h, t_end, fixed_step)
 
-        # --- stages 2..6, each checked for finiteness ---------------------------------------
+        # --- stages 2..s-1, each checked for finiteness -------------------------------------
         finite = True
-        for s in range(1, DP54_N_STAGES - 1):
-            _stage_state(s, h_try, y, K, y_stage)
-            rhs(t + DP54_C[s] * h_try, y_stage, params, work, K[s])
+        for s in range(1, n_stages - 1):
+            _stage_state(a, s, h_try, y, K, y_stage)
+            rhs(t + c[s] * h_try, y_stage, params, work, K[s])
             n_rhs += 1
             if not _all_finite(K[s]):
                 finite = False
                 break
         if finite:
-            # 5th-order solution (B == last row of A) and the FSAL stage.
-            _stage_state(DP54_N_STAGES - 1, h_try, y, K, y_new)
+            # The propagated solution (its weights are the last row of a) and the FSAL stage.
+            _stage_state(a, n_stages - 1, h_try, y, K, y_new)
             if _all_finite(y_new):
-                rhs(t_new, y_new, params, work, K[DP54_N_STAGES - 1])
+                rhs(t_new, y_new, params, work, K[n_stages - 1])
                 n_rhs += 1
-                finite = _all_finite(K[DP54_N_STAGES - 1])
+                finite = _all_finite(K[n_stages - 1])
             else:
                 finite = False
 
         err_norm = 0.0
         if finite and not fixed_step:
-            _step_error(h_try, K, y_stage)
+            _step_error(e, h_try, K, y_stage)
             err_norm = _rms_norm_scaled(y_stage, y, y_new, rtol, atol)
             finite = math.isfinite(err_norm)  # finite stages, but the error may overflow
 
@@ -276,7 +328,7 @@ def integrate_kernel(rhs, observe, post_step, t0, y0, t_end, rtol, atol, h0, h_m
             n_nonfinite = 0
             nonfinite_last = False
             rejected_last = True
-            h = h_try * max(MIN_FACTOR, SAFETY * err_norm ** (-ERROR_EXPONENT))
+            h = h_try * max(MIN_FACTOR, SAFETY * err_norm ** (-error_exponent))
             continue
 
         # --- accept: samples from the (unprojected) interpolant on (t, t_new] ---------------
@@ -284,7 +336,7 @@ def integrate_kernel(rhs, observe, post_step, t0, y0, t_end, rtol, atol, h0, h_m
             tk = t_out0 + k_out / fs_out
             if tk > t_new:
                 break
-            _dense_eval((tk - t) / h_try, h_try, y, K, q, y_stage)
+            _dense_eval(p, (tk - t) / h_try, h_try, y, K, q, y_stage)
             observe(tk, y_stage, params, work, out[k_out])
             k_out += 1
 
@@ -294,7 +346,7 @@ def integrate_kernel(rhs, observe, post_step, t0, y0, t_end, rtol, atol, h0, h_m
 
         y, y_new = y_new, y
         for i in range(n):
-            K[0, i] = K[DP54_N_STAGES - 1, i]  # FSAL
+            K[0, i] = K[n_stages - 1, i]  # FSAL
         t = t_new
         n_steps += 1
         n_nonfinite = 0
@@ -303,7 +355,7 @@ def integrate_kernel(rhs, observe, post_step, t0, y0, t_end, rtol, atol, h0, h_m
         if not fixed_step:
             # PI controller (see the constants above).
             h, err_prev = pi_next_step(h, h_try, t_new, t_end, h_max, err_norm, err_prev,
-                                       rejected_last, PI_BETA1)
+                                       rejected_last, beta1, beta2)
             rejected_last = False
 
     return STATUS_SUCCESS, t, y, h, n_steps, n_rejected, n_rhs, k_out
