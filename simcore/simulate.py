@@ -60,8 +60,12 @@ from simcore.stiffness import bearing_stiff_blocks
 
 #: Default relative tolerance of the integrator (see the step-convergence test).
 DEFAULT_RTOL = 1e-4
-#: The integration method of :func:`simulate` (``simcore.integrator.METHODS``).
-DEFAULT_METHOD = "dopri5"
+#: The integration method of :func:`simulate` (``simcore.integrator.METHODS``): Bogacki-Shampine
+#: 3(2). The step is stability-bound at the default tolerance, and per rhs call its stability
+#: region reaches 1.24-1.40 times further along the bench cases' bounding eigenvalues than
+#: Dormand-Prince's (docs/model.md §6, "The default method"); Dormand-Prince stays the reference
+#: (``simcore bench``) and the better choice at tight tolerances (rtol below about 1e-6).
+DEFAULT_METHOD = "rk23"
 #: Smallest load dip, as a share of the contact's load before the defect came under it, of a
 #: defect contact counted as a strike [-]. Measured on the 6205 at 1797 rpm and 400 N: a healthy
 #: loaded contact's load moves by a median 0.12% over 0.5 ms (a defect passage's duration); a
@@ -167,7 +171,7 @@ class SimulationResult:
     method : str
         The integration method (``simcore.integrator.METHODS``).
     jacobian_evals : int
-        Jacobian-block evaluations (0 for ``"dopri5"``).
+        Jacobian-block evaluations (0 for the explicit methods).
     error_share : ndarray or None
         ``"ros34pw2"``: each state's share of the squared scaled error over the attempted steps
         [-] (:attr:`simcore.integrator.IntegrationResult.error_share`); None otherwise.

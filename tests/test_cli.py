@@ -114,10 +114,20 @@ def test_bench_json_keys(capsys):
         for key in ("case", "rtf", "rtf_median", "steps", "rhs_evals"):
             assert key in r
         assert r["repeat"] == 2 and r["rtf"] >= r["rtf_median"] > 0.0
-        assert r["rhs_evals"] >= 6 * r["steps"]  # Dormand-Prince: 6 new stages per step
+        # FSAL: the default rk23 makes 3 new stages per step (Dormand-Prince 6).
+        assert r["method"] == "rk23" and r["rhs_evals"] >= 3 * r["steps"]
         total = r["share_rhs"] + r["share_observe"] + r["share_integrator"]
         assert total == pytest.approx(1.0, abs=1e-9) or r["share_integrator"] == 0.0
-        assert r["method"] == "dopri5" and "max_rel_diff_vs_reference" not in r
+        # The default method is not the reference (Dormand-Prince at rtol 1e-6): its rows carry
+        # the difference from it, and explicit rows no error shares.
+        assert r["max_rel_diff_vs_reference"] == max(r["rel_diff_vs_reference"].values())
+        assert isinstance(r["strikes_equal_reference"], bool)
+        assert "error_share_by_block" not in r
+    assert main(["bench", "--duration-s", "0.002", "--repeat", "1", "--json",
+                 "--method", "dopri5"]) == 0
+    for r in json.loads(capsys.readouterr().out):  # the reference's own rows: no difference
+        assert r["method"] == "dopri5" and r["rhs_evals"] >= 6 * r["steps"]
+        assert "max_rel_diff_vs_reference" not in r
 
 
 def test_bench_rows_of_the_implicit_method_carry_the_reference_difference(capsys):

@@ -103,10 +103,12 @@ def test_kernel_speed_matches_the_profile(profile):
 
 
 #: Largest error of the integrated ring angle against the closed-form ∫Ω [rad]. The angle's
-#: derivative is Ω(t) itself, so Dormand-Prince integrates a ramp's quadratic angle exactly
-#: (order 5) except in the one step across the ramp's start (a kink of Ω, error ~ h²·α) and
-#: round-off; a sine's to its local error ~ (h·2πf)^6. Measured 5.5e-11 rad over the 2 s run-up
-#: below, 1e-12 here.
+#: derivative is Ω(t) itself, so the methods integrate a ramp's quadratic angle exactly (rk23's
+#: weights integrate polynomials of degree 2, Dormand-Prince's of degree 4) except in the one
+#: step across the profile's start, where dΩ/dt jumps (from 0 to α = 1.06e3 rad/s² for the
+#: ramp, to 7.9e3 rad/s² for the sine): an error of a small multiple of h²·ΔΩ' (1.1e-7 and
+#: 8e-7 rad at h = 1e-5 s), then carried along. Measured here: ramp 6.1e-10 (Dormand-Prince) and
+#: 1.1e-9 rad (rk23), sine 4.6e-9 and 8.5e-9 rad.
 ANGLE_ATOL = 1e-8
 
 

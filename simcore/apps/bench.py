@@ -107,7 +107,7 @@ def error_share_by_block(share: np.ndarray, balls: int, filtered_channels: int) 
 def run_dynamic_benchmark(duration_s: float = 0.05, fs_hz: float = 12000.0,
                           rtol: float | None = None, cases=DYNAMIC_CASES,
                           repeat: int = 3, profile: bool = False,
-                          methods: tuple[str, ...] = ("dopri5",)) -> list[dict]:
+                          methods: tuple[str, ...] | None = None) -> list[dict]:
     """Real-time factor of the dynamic model on the benchmark cases, with a time breakdown.
 
     Each case integrates ``duration_s`` from the quasi-static start (after one short warm-up
@@ -137,9 +137,10 @@ def run_dynamic_benchmark(duration_s: float = 0.05, fs_hz: float = 12000.0,
     """
     from simcore.bearing import load_bearing
     from simcore.model import ModelOptions, OperatingPoint, initial_state
-    from simcore.simulate import DEFAULT_RTOL, simulate, summarise
+    from simcore.simulate import DEFAULT_METHOD, DEFAULT_RTOL, simulate, summarise
 
     rtol = DEFAULT_RTOL if rtol is None else rtol
+    methods = (DEFAULT_METHOD,) if methods is None else tuple(methods)
     results = []
     warm = set()
     for (case, preset, angle, rpm, fa, fr), method in ((c, m) for c in cases for m in methods):

@@ -45,6 +45,7 @@ from simcore.hertz import DEFAULT_METHOD, METHODS, RACES, race_contact
 from simcore.integrator import METHODS as INTEGRATION_METHODS
 from simcore.kinematics import characteristic_frequencies
 from simcore.quasistatic import RACE_CONTROLS, solve_quasistatic
+from simcore.simulate import DEFAULT_METHOD as DEFAULT_INTEGRATION_METHOD
 from simcore.simulate import STRIKE_MIN_DIP_FRACTION
 
 EXIT_FAILED = 1
@@ -149,6 +150,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fs-hz", required=True, type=_number("sample rate", allow_zero=False),
                    help="output sample rate [Hz]")
     p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--method", choices=INTEGRATION_METHODS, default=DEFAULT_INTEGRATION_METHOD,
+                   help=f"integration method ({DEFAULT_INTEGRATION_METHOD})")
     p.add_argument("--rtol", type=_number("rtol", allow_zero=False), default=None,
                    help="integrator relative tolerance (default: simcore.simulate.DEFAULT_RTOL)")
     p.add_argument("--strike-min-dip", type=number_arg("dip fraction", high=1.0),
@@ -198,9 +201,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--profile", action="store_true",
                    help="also where the time goes per kernel and per step, and the eigenvalue "
                         "that bounds the step (a 'profile' entry per case)")
-    p.add_argument("--method", default="dopri5",
+    p.add_argument("--method", default=DEFAULT_INTEGRATION_METHOD,
                    help="comma-separated integration methods of "
-                        f"{','.join(INTEGRATION_METHODS)} (dopri5); rows of another method "
+                        f"{','.join(INTEGRATION_METHODS)} ({DEFAULT_INTEGRATION_METHOD}); rows "
+                        "of another method "
                         "than the reference carry max_rel_diff_vs_reference against dopri5 at rtol "
                         "1e-6")
     p.add_argument("--json", action="store_true", help="print a JSON list of cases")
@@ -359,7 +363,7 @@ def _cmd_simulate(args: argparse.Namespace) -> dict:
                       fs_hz=args.fs_hz, options=options,
                       rtol=DEFAULT_RTOL if args.rtol is None else args.rtol,
                       ball_defect=ball_defect, race_spall=race_spall,
-                      quasistatic=quasistatic(), speed_profile=profile)
+                      quasistatic=quasistatic(), speed_profile=profile, method=args.method)
     summary = summarise(result, b, op, strike_min_dip_fraction=args.strike_min_dip)
     write_outputs(result, summary, args.out)
     return summary
