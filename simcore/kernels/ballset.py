@@ -21,10 +21,9 @@ def ball_geometry(p, j):
 
 
 @kernel
-def drag_knots(p):
-    """Every ball's random-drag knots ξ_k, ball j's at [n·j, n·(j + 1)) (a view), and n (0
-    without random drag)."""
+def drag_knots(p, j):
+    """Ball j's random-drag knots ξ_k (a view; empty without random drag)."""
     z = int(p[P_BALLS])
     n = int(p[P_DRAG_KNOTS])
-    start = int(p[P_BALL_TAIL]) + 3 * z
-    return p[start:start + n * z], n
+    start = int(p[P_BALL_TAIL]) + 3 * z + n * j
+    return p[start:start + n]

@@ -118,13 +118,7 @@ def drag_factor(t, knots, step_s, fluctuation):
     fluctuation : float
         σ, the relative RMS of the drag [-].
     """
-    return drag_factor_at(t, knots, 0, knots.shape[0], step_s, fluctuation)
-
-
-@kernel
-def drag_factor_at(t, knots, start, n, step_s, fluctuation):
-    """:func:`drag_factor` with the ball's knots ``knots[start:start + n]`` (the knots of all
-    balls in one array: no view per ball)."""
+    n = knots.shape[0]
     if n == 0 or fluctuation == 0.0:
         return 1.0
     x = t / step_s
@@ -132,8 +126,7 @@ def drag_factor_at(t, knots, start, n, step_s, fluctuation):
     s = x - k
     i = int(k) % n
     blend = s * s * (3.0 - 2.0 * s)
-    lo = knots[start + i]
-    xi = lo + (knots[start + (i + 1) % n] - lo) * blend
+    xi = knots[i] + (knots[(i + 1) % n] - knots[i]) * blend
     value = 1.0 + fluctuation * xi
     return value if value > 0.0 else 0.0
 

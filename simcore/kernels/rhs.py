@@ -74,7 +74,6 @@ from simcore.kernels.layout import (
     P_SPALL,
     P_TRACTION_COEFFICIENTS,
     P_TRACTION_LAW,
-    PIT_SIZE,
     POCKET_SPHERICAL,
     RACE_INNER,
     RACE_OUTER,
@@ -90,8 +89,6 @@ from simcore.kernels.layout import (
     S_RING_VEL,
     SPALL_SIZE,
     TRACTION_COEFFICIENTS,
-    W_BALL,
-    W_BALL_PIT,
     W_CAGE_OMEGA,
     W_DIAG_INNER,
     W_DIAG_OUTER,
@@ -102,14 +99,14 @@ from simcore.kernels.layout import (
 )
 from simcore.kernels.lubricant import (
     ball_drag,
-    drag_factor_at,
+    drag_factor,
     journal_film_force,
     pocket_film,
     rolling_resistance_moment,
 )
-from simcore.kernels.rotations import cross, quat_derivative_body, quat_rate_inertial
+from simcore.kernels.rotations import cross, quat_derivative_body, quat_derivative_inertial
 from simcore.kernels.speed import ring_speed
-from simcore.kernels.state import cage_rotation, housing_state, load_ball, strip_rule
+from simcore.kernels.state import ball_pit, cage_rotation, housing_state, strip_rule
 from simcore.kernels.unmanaged import unmanaged
 
 
@@ -177,18 +174,12 @@ def bearing_rhs(t, y, p, work, dydt):
     cage_moment = work[W_POCKET_MOMENT:W_POCKET_MOMENT + 3]
     spall = p[P_SPALL:P_SPALL + SPALL_SIZE]
     spall_azimuth = spall_current_azimuth(y, spall)
-    knots, n_knots = drag_knots(p)
-    # The ball's state and pit are copied into these views, made once: a view per ball costs
-    # numba's reference counting, which was most of the loop's time.
-    ball = work[W_BALL:W_BALL + BALL_STRIDE]
-    bp = ball[B_POS:B_POS + 3]
-    bv = ball[B_VEL:B_VEL + 3]
-    bq = ball[B_QUAT:B_QUAT + 4]
-    bw = ball[B_OMEGA:B_OMEGA + 3]
-    pit = work[W_BALL_PIT:W_BALL_PIT + PIT_SIZE]
     for j in range(z):
         o = S_BALLS + BALL_STRIDE * j
-        load_ball(y, p, j, ball, pit)
+        bp = y[o + B_POS:o + B_POS + 3]
+        bv = y[o + B_VEL:o + B_VEL + 3]
+        bq = y[o + B_QUAT:o + B_QUAT + 4]
+        bw = y[o + B_OMEGA:o + B_OMEGA + 3]
         fb0 = 0.0
         fb1 = 0.0
         fb2 = 0.0
@@ -196,6 +187,7 @@ def bearing_rhs(t, y, p, work, dydt):
         mb1 = 0.0
         mb2 = 0.0
         # Direct calls here, not ball_race_contact: the wrapper costs 40% in this hot loop.
+        pit = ball_pit(p, j)
         d_j, f_i, f_o = ball_geometry(p, j)
         if race_contact(bp, bv, bw, ring_pos, ring_vel, omega_i,
                         p[P_INNER_GROOVE_CENTRE_AXIAL], p[P_INNER_GROOVE_CENTRE_RADIUS],
@@ -249,8 +241,8 @@ def bearing_rhs(t, y, p, work, dydt):
             # into the cavity's fluid (and from there to the housing's mount), not a body here.
             g0, g1, g2 = ball_drag(bv, housing_vel, d_j, p[P_DRAG_DENSITY],
                                    p[P_DRAG_VISCOSITY],
-                                   drag_factor_at(t, knots, n_knots * j, n_knots,
-                                                  p[P_DRAG_STEP], p[P_DRAG_FLUCTUATION]))
+                                   drag_factor(t, drag_knots(p, j), p[P_DRAG_STEP],
+                                               p[P_DRAG_FLUCTUATION]))
             fb0 += g0
             fb1 += g1
             fb2 += g2
@@ -285,8 +277,7 @@ def bearing_rhs(t, y, p, work, dydt):
         dydt[o + B_VEL] = fb0 / m_ball
         dydt[o + B_VEL + 1] = fb1 / m_ball
         dydt[o + B_VEL + 2] = fb2 / m_ball - gravity
-        (dydt[o + B_QUAT], dydt[o + B_QUAT + 1], dydt[o + B_QUAT + 2],
-         dydt[o + B_QUAT + 3]) = quat_rate_inertial(bq, bw[0], bw[1], bw[2])
+        quat_derivative_inertial(bq, bw[0], bw[1], bw[2], dydt[o + B_QUAT:o + B_QUAT + 4])
         dydt[o + B_OMEGA] = mb0 / j_ball
         dydt[o + B_OMEGA + 1] = mb1 / j_ball
         dydt[o + B_OMEGA + 2] = mb2 / j_ball

@@ -41,18 +41,13 @@ def quat_to_matrix(q, out):
 
 
 @kernel
-def quat_rate_inertial(q, wx, wy, wz):
-    """dq/dt = ½·(0, ω) ⊗ q for an angular velocity given in the inertial frame, as four
-    floats."""
-    w, x, y, z = q[0], q[1], q[2], q[3]
-    return (0.5 * (-wx * x - wy * y - wz * z), 0.5 * (wx * w + wy * z - wz * y),
-            0.5 * (-wx * z + wy * w + wz * x), 0.5 * (wx * y - wy * x + wz * w))
-
-
-@kernel
 def quat_derivative_inertial(q, wx, wy, wz, out):
-    """dq/dt for an angular velocity given in the inertial frame: ½·(0, ω) ⊗ q, into ``out``."""
-    out[0], out[1], out[2], out[3] = quat_rate_inertial(q, wx, wy, wz)
+    """dq/dt for an angular velocity given in the inertial frame: ½·(0, ω) ⊗ q."""
+    w, x, y, z = q[0], q[1], q[2], q[3]
+    out[0] = 0.5 * (-wx * x - wy * y - wz * z)
+    out[1] = 0.5 * (wx * w + wy * z - wz * y)
+    out[2] = 0.5 * (-wx * z + wy * w + wz * x)
+    out[3] = 0.5 * (wx * y - wy * x + wz * w)
 
 
 @kernel

@@ -98,23 +98,6 @@ def ball_pit(p, j):
 
 
 @kernel
-def load_ball(y, p, j, ball, pit):
-    """Copy ball j's state (``B_*`` layout) into ``ball`` and the pit it sees (:func:`ball_pit`)
-    into ``pit``: views into the work array made once per call.
-
-    Thirteen loads and stores a ball instead of five array views: numba reference-counts
-    every view it creates (an atomic increment and decrement, out of line), and those were
-    most of the right-hand side's per-ball time.
-    """
-    o = S_BALLS + BALL_STRIDE * j
-    for i in range(BALL_STRIDE):
-        ball[i] = y[o + i]
-    src = P_PIT if j == int(p[P_PIT_BALL]) else P_NO_PIT
-    for i in range(PIT_SIZE):
-        pit[i] = p[src + i]
-
-
-@kernel
 def ball_race_contact(p, y, j, race, race_pos, race_vel, ring_spin, nodes, weights, diagnostics,
                       force, moment, diag, spall, spall_azimuth):
     """:func:`race_contact` of ball j with the inner or outer race, arguments from p and y;
