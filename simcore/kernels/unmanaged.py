@@ -24,7 +24,10 @@ from simcore.kernels.jit import kernel
 
 @intrinsic
 def _data_pointer(typingctx, array):
-    """The data pointer of a contiguous array, as a typed pointer."""
+    """The data pointer of a C-contiguous 1-D array, as a typed pointer (any other argument
+    does not compile: a strided view read through its data pointer would be wrong)."""
+    if not (isinstance(array, types.Array) and array.ndim == 1 and array.layout == "C"):
+        return None
     sig = types.CPointer(array.dtype)(array)
 
     def codegen(context, builder, signature, args):
