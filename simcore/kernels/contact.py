@@ -101,13 +101,6 @@ def hertz_semi_axes(load_n, ball_diameter_m, pitch_diameter_m, groove_factor, co
     return a, b
 
 
-#: The factors 1/((2k-1)·2k) of cos x's Taylor series (term k over term k-1, per x²), and
-#: 1/(2k·(2k+1)) of sin x's: multiplied by, not divided by (the divisions were most of the
-#: strips' arithmetic; a product differs from the quotient by at most half an ulp).
-_COS_FACTORS = tuple(1.0 / ((2 * k - 1) * 2 * k) for k in range(1, 8))
-_SIN_FACTORS = tuple(1.0 / (2 * k * (2 * k + 1)) for k in range(1, 8))
-
-
 @kernel
 def cos_sin_small(x):
     """cos x and sin x by their Taylor series, for |x| <= 0.5 (error < 1e-15); else libm.
@@ -118,11 +111,10 @@ def cos_sin_small(x):
     if abs(x) > 0.5:
         return math.cos(x), math.sin(x)
     x2 = x * x
-    f, g = _COS_FACTORS, _SIN_FACTORS
-    c = 1.0 - x2 * f[0] * (1.0 - x2 * f[1] * (1.0 - x2 * f[2] * (1.0 - x2 * f[3] * (
-        1.0 - x2 * f[4] * (1.0 - x2 * f[5] * (1.0 - x2 * f[6]))))))
-    s = x * (1.0 - x2 * g[0] * (1.0 - x2 * g[1] * (1.0 - x2 * g[2] * (1.0 - x2 * g[3] * (
-        1.0 - x2 * g[4] * (1.0 - x2 * g[5] * (1.0 - x2 * g[6])))))))
+    c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0 * (
+        1.0 - x2 / 90.0 * (1.0 - x2 / 132.0 * (1.0 - x2 / 182.0))))))
+    s = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0 * (
+        1.0 - x2 / 110.0 * (1.0 - x2 / 156.0 * (1.0 - x2 / 210.0)))))))
     return c, s
 
 
