@@ -107,6 +107,7 @@ from simcore.kernels.lubricant import (
 from simcore.kernels.rotations import cross, quat_derivative_body, quat_derivative_inertial
 from simcore.kernels.speed import ring_speed
 from simcore.kernels.state import ball_pit, cage_rotation, housing_state, strip_rule
+from simcore.kernels.unmanaged import unmanaged
 
 
 @kernel
@@ -121,6 +122,11 @@ def bearing_rhs(t, y, p, work, dydt):
     (paper Eq. 17). The housing's displacement, velocity and acceleration drive the analog
     anti-alias filter states of the recorded channels. See the S_*, P_*, W_* layout constants.
     """
+    # Views without reference counting (simcore.kernels.unmanaged): every array below is one.
+    y = unmanaged(y)
+    p = unmanaged(p)
+    work = unmanaged(work)
+    dydt = unmanaged(dydt)
     z = int(p[P_BALLS])
     m_ball = p[P_BALL_MASS]
     j_ball = p[P_BALL_INERTIA]
