@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from simcore.kernels.jit import kernel
+from simcore.kernels.jit import inline_kernel, kernel
 from simcore.kernels.rotations import cross
 
 
@@ -66,7 +66,7 @@ def pocket_slip(ball_vel, ball_omega, cage_vel, cage_omega, rx, ry, rz, l0, l1, 
     return v0 - vn * n0, v1 - vn * n1, v2 - vn * n2
 
 
-@kernel
+@inline_kernel
 def pocket_contact(ball_pos, ball_vel, ball_omega, cage_pos, cage_vel, cage_omega, cage_r,
                    pocket_cos, pocket_sin, half_diameter, clearance, stiffness, damping, friction,
                    reg_speed, spherical, pocket_radius, force, moment_ball, moment_cage):

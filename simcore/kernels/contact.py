@@ -24,7 +24,7 @@ from simcore.kernels.defects import (
     store_defect_contact,
     strip_removed_fraction,
 )
-from simcore.kernels.jit import kernel
+from simcore.kernels.jit import inline_kernel, kernel
 from simcore.kernels.layout import (
     CONTACT_DIAG_SIZE,
     DIAG_APPROACH,
@@ -138,7 +138,7 @@ def groove_offset(ball_pos, race_pos, groove_centre_axial_m, groove_centre_radiu
     return dx, dy, dz, rho, dy / rho, dz / rho, vx, vr, math.sqrt(vx * vx + vr * vr)
 
 
-@kernel
+@inline_kernel
 def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_rad_s,
                  groove_centre_axial_m, groove_centre_radius_m, groove_factor, ball_diameter_m,
                  pitch_diameter_m, race, stiffness, damping_s_m, compliance_per_pa,

@@ -18,3 +18,9 @@ _HERE = Path(__file__).resolve().parent
 SOURCE_FILES = tuple(sorted(_HERE.glob("*.py"))) + (_HERE.parent / "hertz.py",)
 
 kernel = cached_njit(SOURCE_FILES, error_model="numpy")
+#: ``@kernel`` inlined by numba into every caller (``inline="always"``), for the contact kernels
+#: the right-hand side calls per ball: a call passes each array as seven words and counts its
+#: references (:mod:`simcore.kernels.unmanaged`): inlining ``race_contact``, ``pocket_contact``,
+#: ``pocket_film`` and ``rolling_resistance_moment`` made the right-hand side 17-30% faster on
+#: states of five runs, and its compilation 2.3 s longer (12.9 -> 15.2 s on one core).
+inline_kernel = cached_njit(SOURCE_FILES, error_model="numpy", inline="always")

@@ -24,7 +24,7 @@ import math
 
 from simcore.kernels.cage import pocket_offset, pocket_slip
 from simcore.kernels.contact import groove_offset
-from simcore.kernels.jit import kernel
+from simcore.kernels.jit import inline_kernel, kernel
 from simcore.kernels.layout import RACE_INNER
 from simcore.kernels.rotations import cross
 
@@ -184,7 +184,7 @@ def rolling_radius_x(ball_diameter_m, pitch_diameter_m, cos_alpha, race):
     return 1.0 / inv
 
 
-@kernel
+@inline_kernel
 def rolling_resistance_moment(ball_pos, ball_vel, ball_omega, race_pos, race_vel,
                               race_spin_rad_s, groove_centre_axial_m, groove_centre_radius_m,
                               ball_diameter_m, pitch_diameter_m, race, load_n, a_m, b_m,
@@ -357,7 +357,7 @@ def pocket_film_shear(gap_m, radius_m, half_diameter_m, viscosity_pa_s):
         1.0 + half_diameter_m * half_diameter_m / (2.0 * radius_m * gap_m))
 
 
-@kernel
+@inline_kernel
 def pocket_film(ball_pos, ball_vel, ball_omega, cage_pos, cage_vel, cage_omega, cage_r,
                 pocket_cos, pocket_sin, pocket_radius, half_diameter, clearance, film_radius,
                 gap_floor, viscosity_pa_s, force, moment_ball, moment_cage):
