@@ -86,7 +86,7 @@ def test_bench_profile_smoke():
     a finite number (their values are timings, figures for the bench, not assertions: a timed
     test fails on a busy machine), and the step statistics and the eigen-analysis, which do not
     depend on timing, are consistent."""
-    case = DYNAMIC_CASES[-1:]
+    case = [c for c in DYNAMIC_CASES if c.name.startswith("cwru_6205_de") and not c.defect][:1]
     rows = run_dynamic_benchmark(duration_s=0.002, repeat=1, cases=case, profile=True)
     (row,) = rows
     for key in ("case", "rtf", "rtf_median", "steps", "rhs_evals", "rhs_us", "share_rhs",
@@ -124,3 +124,29 @@ def test_bench_profile_smoke():
 def test_bench_profile_flag():
     assert build_parser().parse_args(["bench", "--profile"]).profile
     assert not build_parser().parse_args(["bench"]).profile
+
+
+def test_fault_line_amplitude_reads_an_amplitude_modulated_carrier():
+    """The bench's fault-line reading on x = A·(1 + m·cos 2πf_m t)·cos 2πf_c t: the squared
+    envelope's line at f_m is 2·m·A² (simcore.envelope.envelope_spectrum's normalisation); a
+    3 kHz carrier inside the bench's band, f_m on a bin of a 1 s record at 12 kHz. Tolerance
+    2%: the band-pass's ripple and edge effects on a 1 s record."""
+    import types
+
+    from simcore.apps.bench import fault_line_amplitude
+
+    fs, fm, fc, amp, m = 12000.0, 162.0, 3000.0, 2.0, 0.3
+    t = np.arange(int(fs)) / fs
+    x = amp * (1.0 + m * np.cos(2 * np.pi * fm * t)) * np.cos(2 * np.pi * fc * t)
+    fake = types.SimpleNamespace(channel=lambda name: x if name == "housing_z_accel" else None)
+    assert fault_line_amplitude(fake, fs, fm) == pytest.approx(2 * m * amp**2, rel=0.02)
+    # The search window is ±5%: a target 3% off still finds the line; one 10% off does not.
+    assert fault_line_amplitude(fake, fs, 1.03 * fm) == pytest.approx(2 * m * amp**2, rel=0.02)
+    assert fault_line_amplitude(fake, fs, 1.10 * fm) < 0.05 * 2 * m * amp**2
+
+
+def test_bench_refuses_too_short_records_for_the_defect_cases():
+    from simcore.errors import InputError
+
+    with pytest.raises(InputError, match="duration_s"):
+        run_dynamic_benchmark(duration_s=0.005, repeat=1, cases=DYNAMIC_CASES[-1:])

@@ -107,9 +107,12 @@ def test_bad_bearing_file_in_a_subprocess(tmp_path, edit, key):
 def test_bench_json_keys(capsys):
     """The benchmark's JSON (figures, not a timed test): every case with its RTF, the median of
     its repeats, steps and right-hand-side calls, and shares of the wall time summing to 1."""
-    assert main(["bench", "--duration-s", "0.002", "--repeat", "2", "--json"]) == 0
+    assert main(["bench", "--duration-s", "0.02", "--repeat", "2", "--json"]) == 0
     rows = json.loads(capsys.readouterr().out)
-    assert [r["case"] for r in rows][-1].startswith("cwru_6205_de") and len(rows) == 5
+    # The paper's four conditions, the healthy 6205, and issue 13's two acceptance cases.
+    assert len(rows) == 7 and [r["defect"] for r in rows] == [""] * 5 + ["inner_spall",
+                                                                         "ball_pit"]
+    assert rows[4]["case"].startswith("cwru_6205_de") and "IR007" in rows[5]["case"]
     for r in rows:
         for key in ("case", "rtf", "rtf_median", "steps", "rhs_evals"):
             assert key in r
@@ -123,7 +126,7 @@ def test_bench_json_keys(capsys):
         assert r["max_rel_diff_vs_reference"] == max(r["rel_diff_vs_reference"].values())
         assert isinstance(r["strikes_equal_reference"], bool)
         assert "error_share_by_block" not in r
-    assert main(["bench", "--duration-s", "0.002", "--repeat", "1", "--json",
+    assert main(["bench", "--duration-s", "0.02", "--repeat", "1", "--json",
                  "--method", "dopri5"]) == 0
     for r in json.loads(capsys.readouterr().out):  # the reference's own rows: no difference
         assert r["method"] == "dopri5" and r["rhs_evals"] >= 6 * r["steps"]
@@ -131,15 +134,18 @@ def test_bench_json_keys(capsys):
 
 
 def test_bench_rows_of_the_implicit_method_carry_the_reference_difference(capsys):
-    assert main(["bench", "--duration-s", "0.002", "--repeat", "1", "--json",
+    assert main(["bench", "--duration-s", "0.02", "--repeat", "1", "--json",
                  "--method", "ros34pw2"]) == 0
     rows = json.loads(capsys.readouterr().out)
-    assert len(rows) == 5 and {r["method"] for r in rows} == {"ros34pw2"}
+    assert len(rows) == 7 and {r["method"] for r in rows} == {"ros34pw2"}
     for r in rows:
         assert r["status"] == "SUCCESS"
         rel = r["rel_diff_vs_reference"]
+        # A case with a defect also compares the envelope line at its fault frequency.
         assert set(rel) == {"cage_hz", "ball_spin_hz", "load_inner_n_mean", "load_inner_n_max",
-                            "load_outer_n_mean", "load_outer_n_max"}
+                            "load_outer_n_mean", "load_outer_n_max"} | (
+                                {"fault_line_amplitude"} if r["defect"] else set())
+        assert ("fault_line_hz" in r) == bool(r["defect"])
         assert r["max_rel_diff_vs_reference"] == max(rel.values()) >= 0.0
         assert isinstance(r["strikes_equal_reference"], bool)
         shares = r["error_share_by_block"]

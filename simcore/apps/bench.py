@@ -7,14 +7,18 @@ bench`` measures the real-time factor of the dynamic model and where its time go
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
 from simcore.apps import paper
 from simcore.apps.profile import block_group, profile_case, state_blocks, time_kernel_calls
 from simcore.bearing import Bearing
+from simcore.cwru import CWRU_FAULT_DEPTH_M
+from simcore.errors import InputError
 from simcore.integrator.explicit import EXPLICIT_TABLEAUS
 from simcore.kernels import layout as L
+from simcore.kinematics import characteristic_frequencies
 from simcore.quasistatic import solve_quasistatic
 
 
@@ -58,13 +62,62 @@ def time_quasistatic(bearing: Bearing, speed_rpm: float, axial_load_n: float,
     }
 
 
-#: Benchmark cases of ``python -m simcore bench``: (case, bearing preset, contact angle [deg],
-#: speed [rpm], axial load [N], radial load [N]).
+@dataclass(frozen=True)
+class BenchCase:
+    """One case of ``python -m simcore bench``.
+
+    ``defect`` is "" (healthy), "inner_spall" (a CWRU 0.007 in EDM fault on the inner race,
+    :data:`CWRU_IR007`) or "ball_pit" (the seed paper's 3 mm pit on ball 1, placed between its
+    contact tracks as the paper places condition 4's); ``traction_saturation_speed_m_s`` the
+    traction law's saturation speed (None: the bearing's default). A case with a defect also
+    compares the envelope spectrum's line at the fault frequency with the reference run's.
+    """
+
+    name: str
+    preset: str
+    contact_angle_deg: float | None
+    speed_rpm: float
+    axial_load_n: float
+    radial_load_n: float
+    defect: str = ""
+    traction_saturation_speed_m_s: float | None = None
+
+
+#: The CWRU 0.007 in inner-race fault at 12 o'clock: EDM width and length 0.007 in, the EDM
+#: depth CWRU published.
+CWRU_IR007 = ("inner", 0.0, 0.007 * 0.0254, 0.007 * 0.0254, CWRU_FAULT_DEPTH_M)
+#: The CWRU presets' traction law's saturation speed [m/s] (configs/cwru_like_12k.toml).
+CWRU_PRESET_U_SAT_M_S = 0.1
+
+#: Benchmark cases of ``python -m simcore bench``: the seed paper's four conditions and the 6205
+#: at 500 N (healthy), then the two cases of issue 13's acceptance: the 6205 at 1797 rpm and
+#: 400 N radial with the CWRU presets' traction law and an inner-race spall, and condition 4
+#: with its ball pit.
 DYNAMIC_CASES = tuple(
-    (f"{paper.BEARING} condition {c}", paper.BEARING, angle, paper.SPEED_RPM, fa, fr)
+    BenchCase(f"{paper.BEARING} condition {c}", paper.BEARING, angle, paper.SPEED_RPM, fa, fr)
     for c, (fa, fr, angle) in paper.CONDITIONS.items()) + (
-    ("cwru_6205_de 1797 rpm, 500 N radial", "cwru_6205_de", None, 1797.0, 0.0, 500.0),
+    BenchCase("cwru_6205_de 1797 rpm, 500 N radial", "cwru_6205_de", None, 1797.0, 0.0, 500.0),
+    BenchCase("cwru_6205_de 1797 rpm, 400 N, IR007, u_sat 0.1", "cwru_6205_de", None, 1797.0,
+              0.0, 400.0, defect="inner_spall",
+              traction_saturation_speed_m_s=CWRU_PRESET_U_SAT_M_S),
+    BenchCase(f"{paper.BEARING} condition 4, 3 mm ball pit", paper.BEARING,
+              paper.CONDITIONS[4][2], paper.SPEED_RPM, *paper.CONDITIONS[4][:2],
+              defect="ball_pit"),
 )
+
+#: Relative half-width of the window in which the fault line is sought [-]: the pit's line sits
+#: at the measured ball spin frequency (the reference run's), the spall's at the kinematic BPFI
+#: (the inner ring's contact slip is well below 1%).
+FAULT_LINE_TOLERANCE = 0.05
+#: Lower edge of the envelope's band-pass [Hz]; the upper edge is the anti-alias passband's,
+#: 0.4·fs. One fixed, wide band for the run and its reference (a kurtogram's choice would
+#: differ between them and needs longer records): above the fault lines' sidebands (up to
+#: about 2·BSF ± f_c ≈ 480 Hz on the paper's bearing) and below the 6205's ring and housing
+#: resonances.
+FAULT_BAND_LOW_HZ = 1000.0
+#: Shortest record [s] of a case with a defect: its envelope spectrum needs a few fault periods
+#: (3.2 of the 6205's BPFI, 4.5 of the pit's ball spin).
+FAULT_CASE_MIN_DURATION_S = 0.02
 
 
 #: Tolerance of the reference run of ``max_rel_diff_vs_reference`` (Dormand-Prince) [-].
@@ -73,12 +126,29 @@ REFERENCE_RTOL = 1e-6
 REFERENCE_METHOD = "dopri5"
 
 
-def reference_differences(summary: dict, reference: dict) -> dict:
+def fault_line_amplitude(result, fs_hz: float, target_hz: float) -> float:
+    """The envelope spectrum's line at the fault frequency ``target_hz`` [Hz] of a run's
+    ``housing_z_accel``, demodulated in [:data:`FAULT_BAND_LOW_HZ`, 0.4·fs] [m/s²]."""
+    from simcore.envelope import envelope_spectrum, peak_near
+    from simcore.kernels.antialias import ANTI_ALIAS_FRACTION
+
+    f, a = envelope_spectrum(result.channel("housing_z_accel"), fs_hz,
+                             band_hz=(FAULT_BAND_LOW_HZ, ANTI_ALIAS_FRACTION * fs_hz))
+    _, amplitude = peak_near(f, a, target_hz, tolerance=FAULT_LINE_TOLERANCE)
+    return float(amplitude)
+
+
+def reference_differences(summary: dict, reference: dict,
+                          fault_line: tuple[float, float] | None = None) -> dict:
     """Relative differences of a run's summary from a reference run's [-]: ``cage_hz``,
-    ``ball_spin_hz`` and ball 1's mean and largest inner and outer contact loads, with
-    ``max_rel_diff_vs_reference`` their largest, and whether the strike counts agree."""
+    ``ball_spin_hz`` and ball 1's mean and largest inner and outer contact loads (and, given
+    ``fault_line`` = (the run's, the reference's) envelope line at the fault frequency,
+    ``fault_line_amplitude``), with ``max_rel_diff_vs_reference`` their largest, and whether
+    the strike counts agree."""
     pairs = {"cage_hz": (summary["cage_hz"], reference["cage_hz"]),
              "ball_spin_hz": (summary["ball_spin_hz"], reference["ball_spin_hz"])}
+    if fault_line is not None:
+        pairs["fault_line_amplitude"] = fault_line
     for race in ("inner", "outer"):
         for stat in ("mean", "max"):
             key = f"load_{race}_n"
@@ -102,6 +172,26 @@ def error_share_by_block(share: np.ndarray, balls: int, filtered_channels: int) 
         seen[idx] = True
     groups["other"] = float(share[~seen].sum())
     return dict(sorted(groups.items(), key=lambda kv: -kv[1]))
+
+
+def _case_arguments(case: BenchCase, bearing, operating) -> dict:
+    """The :func:`~simcore.simulate.simulate` arguments of a case's options and defect."""
+    from simcore.defects import BallDefect, RaceSpall, pit_direction_between_tracks
+    from simcore.model import ModelOptions, solve_start
+
+    options = (ModelOptions() if case.traction_saturation_speed_m_s is None else
+               ModelOptions(traction_saturation_speed_m_s=case.traction_saturation_speed_m_s))
+    kwargs = {"options": options}
+    if case.defect == "inner_spall":
+        kwargs["race_spall"] = RaceSpall(*CWRU_IR007)
+    elif case.defect == "ball_pit":
+        qs = solve_start(bearing, operating, options)
+        kwargs["quasistatic"] = qs
+        kwargs["ball_defect"] = BallDefect(0, paper.PIT_DIAMETER_M,
+                                           tuple(pit_direction_between_tracks(qs, bearing, 0)))
+    elif case.defect:
+        raise ValueError(f"defect: {case.defect!r} is not one of '', 'inner_spall', 'ball_pit'")
+    return kwargs
 
 
 def run_dynamic_benchmark(duration_s: float = 0.05, fs_hz: float = 12000.0,
@@ -141,17 +231,23 @@ def run_dynamic_benchmark(duration_s: float = 0.05, fs_hz: float = 12000.0,
 
     rtol = DEFAULT_RTOL if rtol is None else rtol
     methods = (DEFAULT_METHOD,) if methods is None else tuple(methods)
+    if any(c.defect for c in cases) and duration_s < FAULT_CASE_MIN_DURATION_S:
+        raise InputError(f"duration_s: the cases with a defect need at least "
+                         f"{FAULT_CASE_MIN_DURATION_S} s (got {duration_s})")
     results = []
     warm = set()
-    for (case, preset, angle, rpm, fa, fr), method in ((c, m) for c in cases for m in methods):
-        bearing = load_bearing(preset, contact_angle_deg=angle)
-        op = OperatingPoint(rpm, fa, fr)
+    for bc, method in ((c, m) for c in cases for m in methods):
+        case = bc.name
+        bearing = load_bearing(bc.preset, contact_angle_deg=bc.contact_angle_deg)
+        op = OperatingPoint(bc.speed_rpm, bc.axial_load_n, bc.radial_load_n)
+        kwargs = _case_arguments(bc, bearing, op)
         if method not in warm:
             simulate(bearing, op, duration_s=1e-3, settle_s=0.0, fs_hz=fs_hz, rtol=rtol,
                      method=method)
             warm.add(method)
         runs = [simulate(bearing, op, duration_s=duration_s, settle_s=0.0, fs_hz=fs_hz,
-                         rtol=rtol, method=method) for _ in range(max(int(repeat), 1))]
+                         rtol=rtol, method=method, **kwargs)
+                for _ in range(max(int(repeat), 1))]
         res = min(runs, key=lambda r: r.wall_s)
         y_probe = initial_state(bearing, op, res.params, res.quasistatic)
         t_rhs, t_obs = time_kernel_calls(y_probe, res.params, 2000)
@@ -168,6 +264,7 @@ def run_dynamic_benchmark(duration_s: float = 0.05, fs_hz: float = 12000.0,
             "steps": res.steps, "rejected_steps": res.rejected_steps,
             "rhs_evals": res.rhs_evals, "wall_s": wall, "simulated_s": res.simulated_s,
             "status": res.status.name, "rtol": rtol, "strips": ModelOptions().strips,
+            "defect": bc.defect,
             "rhs_us": t_rhs * 1e6, "rhs_no_traction_us": t_rhs0 * 1e6,
             "share_rhs": share_rhs,
             "share_traction": min(res.rhs_evals * max(t_rhs - t_rhs0, 0.0) / wall, 1.0),
@@ -179,10 +276,17 @@ def run_dynamic_benchmark(duration_s: float = 0.05, fs_hz: float = 12000.0,
                                                                len(res.channels))
         if method != REFERENCE_METHOD:
             ref = simulate(bearing, op, duration_s=duration_s, settle_s=0.0, fs_hz=fs_hz,
-                           rtol=REFERENCE_RTOL, method=REFERENCE_METHOD)
-            row.update(reference_differences(summarise(res, bearing, op),
-                                             summarise(ref, bearing, op)))
-        if profile and method in EXPLICIT_TABLEAUS:
+                           rtol=REFERENCE_RTOL, method=REFERENCE_METHOD, **kwargs)
+            ref_summary = summarise(ref, bearing, op)
+            line = None
+            if bc.defect:
+                target = (ref_summary["ball_spin_hz"] if bc.defect == "ball_pit"
+                          else characteristic_frequencies(bearing, bc.speed_rpm)["bpfi_hz"])
+                line = (fault_line_amplitude(res, fs_hz, target),
+                        fault_line_amplitude(ref, fs_hz, target))
+                row["fault_line_hz"] = target
+            row.update(reference_differences(summarise(res, bearing, op), ref_summary, line))
+        if profile and method in EXPLICIT_TABLEAUS and not bc.defect:
             row["profile"] = profile_case(bearing, op, res, rtol, fs_hz)
         results.append(row)
     return results

@@ -395,12 +395,12 @@ def _cmd_bench(args: argparse.Namespace) -> list[dict]:
 
 
 def _print_bench(rows: list[dict]) -> None:
-    print(f"{'case':<38} {'method':<8} {'RTF':>6} {'median':>6} {'steps':>7} {'rhs evals':>9} "
+    print(f"{'case':<48} {'method':<8} {'RTF':>6} {'median':>6} {'steps':>7} {'rhs evals':>9} "
           f"{'rhs us':>7} {'rhs%':>5} {'strips%':>7} {'observe%':>8} {'integr%':>7} "
           f"{'max rel diff':>12}")
     for r in rows:
         diff = r.get("max_rel_diff_vs_reference")
-        print(f"{r['case']:<38} {r['method']:<8} {r['rtf']:6.3f} {r['rtf_median']:6.3f} "
+        print(f"{r['case']:<48} {r['method']:<8} {r['rtf']:6.3f} {r['rtf_median']:6.3f} "
               f"{r['steps']:7d} {r['rhs_evals']:9d} "
               f"{r['rhs_us']:7.2f} {100 * r['share_rhs']:5.1f} {100 * r['share_traction']:7.1f} "
               f"{100 * r['share_observe']:8.1f} {100 * r['share_integrator']:7.1f} "
