@@ -242,6 +242,21 @@ def strip_quadrature(strips: int) -> tuple[np.ndarray, np.ndarray]:
     return nodes, shares / shares.sum()
 
 
+def strip_moment_series(nodes: np.ndarray, weights: np.ndarray,
+                        terms: int = L.STRIP_SERIES_TERMS) -> np.ndarray:
+    """The strip rule's cosine and sine moments as power series of φ [-]
+    (:data:`simcore.kernels.layout.P_STRIP_SERIES`): C_m = (-1)^m·Σ w_k ξ_k^(2m)/(2m)!, then
+    S_m = (-1)^m·Σ w_k ξ_k^(2m+1)/(2m+1)!, ``terms`` each; zeros without strips."""
+    out = np.zeros(2 * terms)
+    xi = np.asarray(nodes, dtype=np.float64)
+    w = np.asarray(weights, dtype=np.float64)
+    for m in range(terms):
+        sign = -1.0 if m % 2 else 1.0
+        out[m] = sign * float(np.sum(w * xi ** (2 * m))) / math.factorial(2 * m)
+        out[terms + m] = sign * float(np.sum(w * xi ** (2 * m + 1))) / math.factorial(2 * m + 1)
+    return out
+
+
 def _mean_loaded_angle(load: np.ndarray, angle: np.ndarray, fallback: float) -> float:
     total = float(np.sum(load))
     return float(np.sum(load * angle) / total) if total > 0 else fallback
@@ -468,6 +483,8 @@ def build_parameters(bearing: Bearing, operating: OperatingPoint, options: Model
     base = L.N_SCALAR_PARAMS + 3 * z
     p[base:base + options.strips] = nodes
     p[base + options.strips:base + 2 * options.strips] = weights
+    p[L.P_STRIP_SERIES:L.P_STRIP_SERIES + 2 * L.STRIP_SERIES_TERMS] = strip_moment_series(
+        nodes, weights)
     _lubricant_params(bearing, options, duration_s, p)
     return p
 

@@ -15,7 +15,7 @@ from simcore.kernels.contact import empty_contact_outputs, race_contact
 from simcore.kernels.rotations import quat_derivative_body, quat_derivative_inertial, quat_to_matrix
 from simcore.kernels.traction import traction_ratio
 from simcore.kinematics import frequency_multipliers
-from simcore.model import strip_quadrature
+from simcore.model import strip_moment_series, strip_quadrature
 
 #: Both sides compute the same formulas in float64 in different order; forces are O(100 N).
 TWIN_RTOL = 1e-10
@@ -79,8 +79,9 @@ def test_contact_kernel_matches_numpy_twin(race, law):
         damping = 0.5
         code_law, coefficients = LAWS[law]
         hit = race_contact(*state[:3], state[3], state[4], spin, gx, gr, f, d, dm, code, k,
-                           damping, eta, nodes, weights, code_law, coefficients, True, force,
-                           moment, diag, QUAT, NO_PIT, NO_SPALL, 0.0)
+                           damping, eta, nodes, weights, strip_moment_series(nodes, weights),
+                           code_law, coefficients, True, force, moment, diag, QUAT, NO_PIT,
+                           NO_SPALL, 0.0)
         ref = naive.race_contact(*state[:3], state[3], state[4], spin, gx, gr, f, d, dm, race,
                                  k, damping, eta, 15, *coefficients, law=law)
         assert hit == (ref is not None)
@@ -133,7 +134,8 @@ def test_pure_rolling_has_no_slip_at_the_contact_centre():
         force, moment, diag = empty_contact_outputs()
         nodes, weights = strip_quadrature(11)
         assert race_contact(ball, vel, omega, zero, zero, spin, 0.0, gr, f, d, dm, code,
-                              1e9, 0.0, 4e-12, nodes, weights, L.TRACTION_NIU2017, LAW, True,
+                              1e9, 0.0, 4e-12, nodes, weights, strip_moment_series(nodes, weights),
+                              L.TRACTION_NIU2017, LAW, True,
                               force, moment, diag, QUAT, NO_PIT,
                              NO_SPALL, 0.0)
         assert abs(diag[L.DIAG_SLIP_Y + 1]) < 1e-9 * omega_i * d  # v_y at Ok
@@ -178,3 +180,48 @@ def test_strip_quadrature_integrates_the_hertz_profile():
         assert weights.sum() == pytest.approx(1.0, abs=1e-15)
         assert np.sum(weights * nodes**2) == pytest.approx(0.2, abs=1e-15)
         assert np.all(np.diff(nodes) > 0)
+
+
+def test_linear_strip_sums_match_the_strip_loop():
+    """The closed-form strip sums (contact._linear_strip_sums, used where every strip slips
+    below u_sat) against the strip loop written out in NumPy, on random slips and ellipses:
+    the same sums to rounding (1e-12 of the largest term: the series are truncated below
+    1e-18, the rest is summation order). Where one corner of the strips' (c, s) box slips at
+    u_sat or faster the closed form declines (the caller loops)."""
+    from simcore.kernels.contact import _linear_strip_sums
+    from simcore.model import strip_moment_series
+
+    rng = np.random.default_rng(7)
+    mu, u_sat = 0.08, 1.0
+    for strips in (5, 11):
+        nodes, weights = strip_quadrature(strips)
+        series = strip_moment_series(nodes, weights)
+        linear_seen = declined_seen = 0
+        for _ in range(300):
+            half = rng.uniform(2e-3, 6e-3)
+            radius = 2 * 0.52 * 2 * half / (2 * 0.52 + 1)
+            phi = rng.uniform(0.01, 0.45)
+            load = rng.uniform(1.0, 500.0)
+            sx, sy = rng.normal(0.0, 0.4, 2)
+            wx, wy, wz = rng.normal(0.0, 100.0, 3)
+            theta = nodes * phi
+            c = radius * np.cos(theta) + half - radius
+            s = radius * np.sin(theta)
+            vx = sx + c * wy
+            vy = sy - c * wx + s * wz
+            coef = -(mu / u_sat) * load * weights
+            want = np.array([np.sum(coef * vx), np.sum(coef * vy), -np.sum(coef * c * vy),
+                             np.sum(coef * c * vx), np.sum(coef * s * vy)])
+            ok, *got = _linear_strip_sums(sx, sy, wx, wy, wz, load, phi, radius, half, mu,
+                                          u_sat, series)
+            # The corner bound: every strip below u_sat if accepted.
+            if ok:
+                linear_seen += 1
+                assert np.max(vx**2 + vy**2) < u_sat**2
+                scale = (mu / u_sat) * load * (abs(sx) + abs(sy) + half * (abs(wx) + abs(wy)
+                                                                          + abs(wz))) * half
+                np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * max(scale, 1e-30))
+            else:
+                declined_seen += 1
+                assert got == [0.0] * 5
+        assert linear_seen > 50 and declined_seen > 20  # both branches exercised

@@ -22,6 +22,7 @@ from simcore.model import (
     OperatingPoint,
     build_parameters,
     initial_state,
+    strip_moment_series,
     strip_quadrature,
 )
 from simcore.quasistatic import solve_quasistatic
@@ -79,7 +80,8 @@ def _contact(c, pit, strips=0, moving=False):
     hit = race_contact(c["ball"], vel, omega, c["ring"], zero, c["spin"] if moving else 0.0,
                        c["gx"], c["gr"], g.inner_groove_factor, g.ball_diameter_m,
                        g.pitch_diameter_m, L.RACE_INNER, p[L.P_INNER_STIFFNESS], 0.0,
-                       p[L.P_INNER_COMPLIANCE], nodes, weights, L.TRACTION_NIU2017,
+                       p[L.P_INNER_COMPLIANCE], nodes, weights, strip_moment_series(nodes, weights),
+                       L.TRACTION_NIU2017,
                        np.array([0.08, 1.0]), True, force, moment, diag,
                        np.array([1.0, 0.0, 0.0, 0.0]), pit, np.zeros(L.SPALL_SIZE), 0.0)
     return {"hit": hit, "force": force.copy(), "moment": moment.copy(), "diag": diag.copy()}

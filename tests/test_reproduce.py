@@ -101,11 +101,16 @@ def test_condition4_spectrum(results_2_4):
     assert sp["bdf_envelope_peak_hz"]["value"] == pytest.approx(229.5, rel=0.015)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "with the torus pit rim the pit's condition-4 strikes are irregular and smooth (±9° unload "
-    "window): the BDF line stands 1.8× over the local median in the chosen band (at most 4.4× "
-    "in any 1-2 kHz band) and its f_c sidebands 1.6× and 2.2×; the paper's Fig. 14(e) shows "
-    "BDF and BDF ± f_c (docs/model.md §9.12)"))
+# Not strict: the reading is chaotic at the rounding level. With the torus pit rim the pit's
+# condition-4 strikes are irregular and smooth (±9° unload window); the BDF line stood 1.8×
+# over the local median in the chosen band (its f_c sidebands 1.6× and 2.2×) until the
+# closed-form linear traction sums (the same sums to rounding) moved it to 4.17× (sidebands
+# 1.71× and 4.08×), with 80 and 20 strikes against 113.5 spin periods both times. The paper's
+# Fig. 14(e) shows BDF and BDF ± f_c (docs/model.md §9.12).
+@pytest.mark.xfail(strict=False, reason=(
+    "the pit's condition-4 strikes are irregular: the BDF line and its f_c sidebands stand "
+    "1.8-4.2× over the local median depending on rounding-level changes of the trajectory "
+    "(docs/model.md §9.12); the paper's Fig. 14(e) shows BDF and BDF ± f_c"))
 def test_condition4_bdf_line_and_sidebands_stand_out(results_2_4):
     sp = results_2_4["conditions"]["4"]["spectra"]
     # Above the local median by more than the white-noise bound 4 (see the envelope tests).

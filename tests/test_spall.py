@@ -16,7 +16,13 @@ from simcore.hertz import compliance
 from simcore.kernels import layout as L
 from simcore.kernels.contact import empty_contact_outputs, hertz_semi_axes, race_contact
 from simcore.kernels.defects import footprint_removed_share, strip_removed_fraction
-from simcore.model import ModelOptions, OperatingPoint, build_parameters, strip_quadrature
+from simcore.model import (
+    ModelOptions,
+    OperatingPoint,
+    build_parameters,
+    strip_moment_series,
+    strip_quadrature,
+)
 from simcore.quasistatic import solve_quasistatic
 from simcore.simulate import simulate
 
@@ -80,8 +86,9 @@ def test_ball_centred_on_a_narrow_spall_carries_the_share_outside_it(size_in):
     quat = np.array([1.0, 0.0, 0.0, 0.0])
     no_pit = np.zeros(L.PIT_SIZE)
     hit = race_contact(ball, zero, zero, zero, zero, 0.0, gx, gr, f, d, dm, L.RACE_OUTER, k,
-                       0.5, eta, nodes, weights, L.TRACTION_NIU2017, law, True, force, moment,
-                       diag, quat, no_pit, spall_record, math.pi)
+                       0.5, eta, nodes, weights, strip_moment_series(nodes, weights),
+                       L.TRACTION_NIU2017, law, True, force, moment, diag, quat, no_pit,
+                       spall_record, math.pi)
     assert hit
     q_intact = k * delta**1.5
     a, bb = hertz_semi_axes(q_intact, d, dm, f, 1.0, L.RACE_OUTER, eta)

@@ -50,6 +50,8 @@ from simcore.kernels.layout import (
     RACE_OUTER,
     SPALL_DEPTH,
     SPALL_RACE,
+    STRIP_SERIES_TERMS,
+    TRACTION_NIU2017,
 )
 from simcore.kernels.rotations import cross
 from simcore.kernels.traction import traction_ratio_sq
@@ -118,6 +120,75 @@ def cos_sin_small(x):
     return c, s
 
 
+#: Largest ellipse half-angle φ = a/R [rad] of the closed-form strip sums: their series in 2φ
+#: keep STRIP_SERIES_TERMS terms, whose last is below 1e-18 of the first up to 2φ = 1.
+LINEAR_SUMS_MAX_ANGLE = 0.5
+
+
+@kernel
+def _horner_even(coefficients, start, terms, x2):
+    """Σ_m coefficients[start + m]·x2^m, m < terms (Horner)."""
+    acc = coefficients[start + terms - 1]
+    for m in range(terms - 2, -1, -1):
+        acc = coefficients[start + m] + x2 * acc
+    return acc
+
+
+@kernel
+def _linear_strip_sums(big_sx, big_sy, big_wx, big_wy, big_wz, load, phi, radius_def, half,
+                       mu_max, u_sat, series):
+    """The traction strips' force and moment sums in closed form, where the law is linear.
+
+    Strip k sits at θ_k = ξ_k·φ on the deformed surface, at c_k = R·cos θ_k + D/2 - R along
+    zk and s_k = R·sin θ_k along xk (R the deformed radius), and slips at
+    (S_x + c_k·W_y, S_y - c_k·W_x + s_k·W_z) (see :func:`race_contact`). Its squared slip is a
+    convex function of (c, s), so over the box c ∈ [R·cos φ + D/2 - R, D/2], |s| <= R·sin φ
+    that holds every strip it is largest at a corner. When all four corners slip below u_sat,
+    every strip is in the linear part of the TRACTION_NIU2017 law (μ/u = μ_max/u_sat), the
+    strip force is -(μ_max/u_sat)·w_k·Q·slip_k, and the sums over the strips need only
+    Σ w_k·{c, s, c², c·s, s²}, from the rule's moment series (cos² = (1 + cos 2θ)/2,
+    sin·cos = sin 2θ/2).
+
+    Returns
+    -------
+    linear : bool
+        False where a corner slips at u_sat or faster (the caller then sums strip by strip).
+    fx, fy, mx, my, mz : float
+        The sums of :func:`race_contact`'s strip loop [N], [N·m] (0 unless ``linear``).
+    """
+    cos_p, sin_p = cos_sin_small(phi)
+    d = half - radius_def
+    c_lo = radius_def * cos_p + d
+    s_hi = radius_def * sin_p
+    limit = u_sat * u_sat
+    for c in (c_lo, half):
+        sx = big_sx + c * big_wy
+        for s in (-s_hi, s_hi):
+            sy = big_sy - c * big_wx + s * big_wz
+            if sx * sx + sy * sy >= limit:
+                return False, 0.0, 0.0, 0.0, 0.0, 0.0
+    n = STRIP_SERIES_TERMS
+    x2 = phi * phi
+    w0 = series[0]  # Σ w_k (1 but for rounding)
+    cm1 = _horner_even(series, 0, n, x2)  # Σ w cos θ
+    sm1 = phi * _horner_even(series, n, n, x2)  # Σ w sin θ
+    cm2 = _horner_even(series, 0, n, 4.0 * x2)  # Σ w cos 2θ
+    sm2 = 2.0 * phi * _horner_even(series, n, n, 4.0 * x2)  # Σ w sin 2θ
+    r = radius_def
+    w_c = r * cm1 + d * w0
+    w_s = r * sm1
+    w_cc = r * r * 0.5 * (w0 + cm2) + 2.0 * r * d * cm1 + d * d * w0
+    w_cs = r * r * 0.5 * sm2 + d * r * sm1
+    w_ss = r * r * 0.5 * (w0 - cm2)
+    k = -mu_max / u_sat * load  # strip k's force per unit slip is k·w_k
+    fx = k * (big_sx * w0 + big_wy * w_c)
+    fy = k * (big_sy * w0 - big_wx * w_c + big_wz * w_s)
+    mx = -k * (big_sy * w_c - big_wx * w_cc + big_wz * w_cs)
+    my = k * (big_sx * w_c + big_wy * w_cc)
+    mz = k * (big_sy * w_s - big_wx * w_cs + big_wz * w_ss)
+    return True, fx, fy, mx, my, mz
+
+
 @kernel
 def groove_offset(ball_pos, race_pos, groove_centre_axial_m, groove_centre_radius_m):
     """The ball centre seen from a race: its offset (dx, dy, dz) from the race centre [m], its
@@ -142,8 +213,8 @@ def groove_offset(ball_pos, race_pos, groove_centre_axial_m, groove_centre_radiu
 def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_rad_s,
                  groove_centre_axial_m, groove_centre_radius_m, groove_factor, ball_diameter_m,
                  pitch_diameter_m, race, stiffness, damping_s_m, compliance_per_pa,
-                 strip_nodes, strip_weights, law, law_coefficients, diagnostics, force, moment,
-                 diag, ball_quat, pit, spall, spall_azimuth):
+                 strip_nodes, strip_weights, strip_series, law, law_coefficients, diagnostics,
+                 force, moment, diag, ball_quat, pit, spall, spall_azimuth):
     """Normal and traction forces of one ball on one race groove.
 
     The race is a body whose axis stays along x (no tilt), centred at ``race_pos`` and turning
@@ -184,6 +255,13 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
     strip_nodes, strip_weights : ndarray (n,)
         Strip abscissae ξ_k in (-1, 1), ascending, and their load shares (sum 1); n = 0
         switches traction off.
+    strip_series : ndarray (2·STRIP_SERIES_TERMS,)
+        The rule's moments as power series of φ (:data:`~simcore.kernels.layout.P_STRIP_SERIES`,
+        :func:`simcore.model.strip_moment_series`): where every strip's slip lies in the
+        linear part of the TRACTION_NIU2017 law (a bound checked at the corners of the strips'
+        (c, s) box) and the contact is intact, the strip sums are taken in closed form from
+        them (:func:`_linear_strip_sums`) instead of strip by strip: the same sums, to
+        rounding.
     law : int
         Traction law code (see :func:`traction_ratio`).
     law_coefficients : ndarray
@@ -410,7 +488,14 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
     mz = 0.0
     phi_scale = a / radius_def
     strip_scale = load / q_elastic if q_elastic > 0.0 else 0.0
-    for k in range(n_strips):
+    if (law == TRACTION_NIU2017 and spall_share == 0.0 and pit_kept >= 1.0
+            and phi_scale <= LINEAR_SUMS_MAX_ANGLE):
+        linear, fx, fy, mx, my, mz = _linear_strip_sums(
+            big_sx, big_sy, big_wx, big_wy, big_wz, load, phi_scale, radius_def, half,
+            law_coefficients[0], law_coefficients[1], strip_series)
+    else:
+        linear = False
+    for k in range(0 if linear else n_strips):
         cos_k, sin_k = cos_sin_small(strip_nodes[k] * phi_scale)
         c = radius_def * cos_k + half - radius_def
         s = radius_def * sin_k

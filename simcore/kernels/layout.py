@@ -181,6 +181,14 @@ P_INNER_COMPLIANCE = _param.field()  # (1-ν1²)/E1 + (1-ν2²)/E2 [1/Pa]
 P_OUTER_COMPLIANCE = _param.field()  # [1/Pa]
 P_RACE_DAMPING = _param.field()  # Hunt-Crossley coefficient [s/m]
 P_STRIPS = _param.field()  # traction strips per contact
+#: Terms of each of the strip-moment series (STRIP_COS_SERIES, STRIP_SIN_SERIES): their
+#: largest, at φ = 0.5 rad (2φ = 1), is 1/20! < 1e-18 of the first.
+STRIP_SERIES_TERMS = 10
+#: The strip rule's moments as power series of the ellipse's half-angle φ = a/R [-]:
+#: Σ_k w_k·cos(ξ_k·φ) = Σ_m C_m·φ^(2m), C_m = (-1)^m·Σ_k w_k·ξ_k^(2m)/(2m)!, and
+#: Σ_k w_k·sin(ξ_k·φ) = φ·Σ_m S_m·φ^(2m), S_m = (-1)^m·Σ_k w_k·ξ_k^(2m+1)/(2m+1)!
+#: (C_m then S_m, STRIP_SERIES_TERMS each; contact.race_contact's linear-traction sums).
+P_STRIP_SERIES = _param.field(2 * STRIP_SERIES_TERMS)
 P_TRACTION_LAW = _param.field()  # TRACTION_*
 P_TRACTION_COEFFICIENTS = _param.field(TRACTION_COEFFICIENTS)
 P_SHAFT_SPEED = _param.field()  # inner-ring speed: the constant, or the profile's at τ <= 0 [rad/s]

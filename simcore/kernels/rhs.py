@@ -106,7 +106,13 @@ from simcore.kernels.lubricant import (
 )
 from simcore.kernels.rotations import cross, quat_derivative_body, quat_derivative_inertial
 from simcore.kernels.speed import ring_speed
-from simcore.kernels.state import ball_pit, cage_rotation, housing_state, strip_rule
+from simcore.kernels.state import (
+    ball_pit,
+    cage_rotation,
+    housing_state,
+    strip_rule,
+    strip_series,
+)
 from simcore.kernels.unmanaged import unmanaged
 
 
@@ -132,6 +138,7 @@ def bearing_rhs(t, y, p, work, dydt):
     j_ball = p[P_BALL_INERTIA]
     omega_i = ring_speed(t, p)  # the prescribed ring speed Ω(t)
     nodes, weights = strip_rule(p)
+    series = strip_series(p)
     law = int(p[P_TRACTION_LAW])
     law_c = p[P_TRACTION_COEFFICIENTS:P_TRACTION_COEFFICIENTS + TRACTION_COEFFICIENTS]
     lubricated = p[P_LUBRICATED] > 0.0
@@ -193,7 +200,7 @@ def bearing_rhs(t, y, p, work, dydt):
                         p[P_INNER_GROOVE_CENTRE_AXIAL], p[P_INNER_GROOVE_CENTRE_RADIUS],
                         f_i, d_j, p[P_PITCH_DIAMETER],
                         RACE_INNER, p[P_INNER_STIFFNESS], p[P_RACE_DAMPING],
-                        p[P_INNER_COMPLIANCE], nodes, weights, law, law_c, False, force,
+                        p[P_INNER_COMPLIANCE], nodes, weights, series, law, law_c, False, force,
                         moment, diag_i, bq, pit, spall, spall_azimuth):
             fb0 += force[0]
             fb1 += force[1]
@@ -217,8 +224,8 @@ def bearing_rhs(t, y, p, work, dydt):
                         p[P_OUTER_GROOVE_CENTRE_AXIAL], p[P_OUTER_GROOVE_CENTRE_RADIUS],
                         f_o, d_j, p[P_PITCH_DIAMETER],
                         RACE_OUTER, p[P_OUTER_STIFFNESS],
-                        p[P_RACE_DAMPING], p[P_OUTER_COMPLIANCE], nodes, weights, law, law_c,
-                        False, force, moment, diag_o, bq, pit, spall, spall_azimuth):
+                        p[P_RACE_DAMPING], p[P_OUTER_COMPLIANCE], nodes, weights, series, law,
+                        law_c, False, force, moment, diag_o, bq, pit, spall, spall_azimuth):
             fb0 += force[0]
             fb1 += force[1]
             fb2 += force[2]

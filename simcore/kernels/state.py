@@ -33,6 +33,7 @@ from simcore.kernels.layout import (
     P_PIT_BALL,
     P_PITCH_DIAMETER,
     P_RACE_DAMPING,
+    P_STRIP_SERIES,
     P_STRIPS,
     P_TRACTION_COEFFICIENTS,
     P_TRACTION_LAW,
@@ -43,6 +44,7 @@ from simcore.kernels.layout import (
     S_CAGE_QUAT,
     S_HOUSING_POS,
     S_HOUSING_VEL,
+    STRIP_SERIES_TERMS,
     TRACTION_COEFFICIENTS,
     W_CAGE_QUAT_UNIT,
     W_CAGE_R,
@@ -90,6 +92,12 @@ def strip_rule(p):
 
 
 @kernel
+def strip_series(p):
+    """The strip rule's moment series (P_STRIP_SERIES: the cosine's, then the sine's)."""
+    return p[P_STRIP_SERIES:P_STRIP_SERIES + 2 * STRIP_SERIES_TERMS]
+
+
+@kernel
 def ball_pit(p, j):
     """The pit parameters ball j sees: the pit if it carries it, else inactive zeros."""
     if j == int(p[P_PIT_BALL]):
@@ -112,7 +120,8 @@ def ball_race_contact(p, y, j, race, race_pos, race_vel, ring_spin, nodes, weigh
                             ring_spin, p[P_INNER_GROOVE_CENTRE_AXIAL],
                             p[P_INNER_GROOVE_CENTRE_RADIUS], f_i, d_j, p[P_PITCH_DIAMETER],
                             RACE_INNER, p[P_INNER_STIFFNESS], p[P_RACE_DAMPING],
-                            p[P_INNER_COMPLIANCE], nodes, weights, int(p[P_TRACTION_LAW]),
+                            p[P_INNER_COMPLIANCE], nodes, weights, strip_series(p),
+                            int(p[P_TRACTION_LAW]),
                             law_c, diagnostics, force, moment, diag,
                             y[o + B_QUAT:o + B_QUAT + 4], ball_pit(p, j), spall, spall_azimuth)
     return race_contact(y[o + B_POS:o + B_POS + 3], y[o + B_VEL:o + B_VEL + 3],
@@ -120,7 +129,8 @@ def ball_race_contact(p, y, j, race, race_pos, race_vel, ring_spin, nodes, weigh
                         p[P_OUTER_GROOVE_CENTRE_AXIAL], p[P_OUTER_GROOVE_CENTRE_RADIUS],
                         f_o, d_j, p[P_PITCH_DIAMETER], RACE_OUTER, p[P_OUTER_STIFFNESS],
                         p[P_RACE_DAMPING],
-                        p[P_OUTER_COMPLIANCE], nodes, weights, int(p[P_TRACTION_LAW]), law_c,
+                        p[P_OUTER_COMPLIANCE], nodes, weights, strip_series(p),
+                        int(p[P_TRACTION_LAW]), law_c,
                         diagnostics, force, moment, diag, y[o + B_QUAT:o + B_QUAT + 4],
                         ball_pit(p, j), spall, spall_azimuth)
 
