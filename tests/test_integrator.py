@@ -21,6 +21,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 from numba import njit
+from oscillator import osc as _osc
+from oscillator import osc_exact as _osc_exact
+from oscillator import run_osc as _run_osc
+from oscillator import slope as _slope
 
 from simcore.integrator import Status, integrate, observe_state, status_message
 from simcore.integrator.explicit import _rms_norm_scaled
@@ -33,13 +37,6 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 # ---------------------------------------------------------------------------------------------
 # Analytic right-hand sides (module level, jitted).
 # ---------------------------------------------------------------------------------------------
-
-
-@njit
-def _osc(t, y, params, work, dydt):
-    """x'' = -omega^2 x as y = (x, v); omega = params[0] [rad/s]."""
-    dydt[0] = y[1]
-    dydt[1] = -params[0] * params[0] * y[0]
 
 
 @njit
@@ -77,19 +74,6 @@ def _quat_post_step(t, q, params, work):
     if params[4] != 0.0:
         for i in range(4):
             q[i] /= nrm
-
-
-def _run_osc(omega, y0, t_end, **kw):
-    kw.setdefault("fs_out_hz", 1.0 / t_end)
-    return integrate(_osc, np.asarray(y0, dtype=np.float64), (0.0, t_end),
-                     params=np.array([omega]), **kw)
-
-
-def _osc_exact(omega, t, x0=1.0, v0=0.0):
-    """Closed form of x'' = -omega^2 x: returns (x, v)."""
-    c = np.cos(omega * t)
-    s = np.sin(omega * t)
-    return x0 * c + v0 / omega * s, -x0 * omega * s + v0 * c
 
 
 # ---------------------------------------------------------------------------------------------
@@ -220,10 +204,6 @@ def test_dense_output_matches_hairer_contd5_form():
 
 OMEGA_CONV = 2.0 * np.pi  # one period over [0, 1]: h*omega = 0.79 .. 0.098 for h = 1/8..1/64
 H_CONV = 1.0 / np.array([8.0, 16.0, 32.0, 64.0])
-
-
-def _slope(h, err):
-    return np.polyfit(np.log(h), np.log(err), 1)[0]
 
 
 def test_fixed_step_global_convergence_order_5():

@@ -13,7 +13,9 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
+from method_agreement import assert_bearing_agrees_with_dormand_prince
 from numba import njit
+from oscillator import osc_exact, run_osc, slope
 
 from simcore.integrator import Status, integrate
 from simcore.integrator.controller import RK23_ERROR_EXPONENT
@@ -40,31 +42,14 @@ C_EXACT = [F(0), F(1, 2), F(3, 4), F(1)]
 
 
 @njit
-def _osc(t, y, params, work, dydt):
-    """x'' = -omega^2 x as y = (x, v); omega = params[0] [rad/s]."""
-    dydt[0] = y[1]
-    dydt[1] = -params[0] * params[0] * y[0]
-
-
-@njit
 def _forced(t, y, params, work, dydt):
     """A non-autonomous, nonlinear test problem: y0' = -y0 + sin(3t)·y1, y1' = -y0·y1."""
     dydt[0] = -y[0] + math.sin(3.0 * t) * y[1]
     dydt[1] = -y[0] * y[1]
 
 
-def _osc_exact(omega, t):
-    return np.cos(omega * t), -omega * np.sin(omega * t)
-
-
 def _run_osc(omega, t_end, **kw):
-    kw.setdefault("fs_out_hz", 1.0 / t_end)
-    return integrate(_osc, np.array([1.0, 0.0]), (0.0, t_end), params=np.array([omega]),
-                     method="rk23", **kw)
-
-
-def _slope(h, err):
-    return float(np.polyfit(np.log(h), np.log(err), 1)[0])
+    return run_osc(omega, [1.0, 0.0], t_end, method="rk23", **kw)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -179,13 +164,13 @@ def test_fixed_step_global_convergence_order_3():
         r = _run_osc(OMEGA, 1.0, fixed_step=True, h0=h, rtol=1e-3, atol=1.0,
                      fs_out_hz=1.0 / h, t_out0=h / 2)
         assert r.status == Status.SUCCESS and r.steps == round(1.0 / h)
-        err_end.append(np.max(np.abs(r.y - _osc_exact(OMEGA, 1.0)) / scale))
-        xm, vm = _osc_exact(OMEGA, r.out_t)
+        err_end.append(np.max(np.abs(r.y - osc_exact(OMEGA, 1.0)) / scale))
+        xm, vm = osc_exact(OMEGA, r.out_t)
         err_mid.append(np.max(np.abs(r.out - np.stack([xm, vm], axis=1)) / scale))
     # Tolerance 0.2 on the slope: the four errors span a factor 512; the pairwise slopes of a
     # clean order-3 method differ from 3 by the next term's share, O(h), a few hundredths.
-    assert abs(_slope(H_STEPS, err_end) - 3.0) <= 0.2, err_end
-    assert abs(_slope(H_STEPS, err_mid) - 3.0) <= 0.2, err_mid
+    assert abs(slope(H_STEPS, err_end) - 3.0) <= 0.2, err_end
+    assert abs(slope(H_STEPS, err_mid) - 3.0) <= 0.2, err_mid
 
 
 def _numpy_step(f, t, y, h):
@@ -226,7 +211,7 @@ def test_adaptive_accuracy_and_fsal_count():
         # f(t0), one call of the initial-step selection, 3 per attempted step.
         assert r.rhs_evals == 3 * (r.steps + r.rejected_steps) + 2
         assert r.jacobian_evals == 0 and r.error_share is None
-        x, v = _osc_exact(omega, r.t)
+        x, v = osc_exact(omega, r.t)
         errs.append(max(abs(r.y[0] - x), abs(r.y[1] - v) / omega))
         steps.append(r.steps)
     # Tolerance proportionality: a 10× tighter rtol gives a clearly smaller error (ratio
@@ -243,8 +228,8 @@ def test_rk23_takes_no_blocks():
     from simcore.errors import InputError
 
     with pytest.raises(InputError, match="rk23"):
-        integrate(_osc, np.array([1.0, 0.0]), (0.0, 1.0), rtol=1e-3, atol=1e-6,
-                  fs_out_hz=10.0, params=np.array([1.0]), method="rk23", stiff_blocks=[[0, 1]])
+        run_osc(1.0, [1.0, 0.0], 1.0, rtol=1e-3, atol=1e-6, fs_out_hz=10.0, method="rk23",
+                stiff_blocks=[[0, 1]])
 
 
 # ---------------------------------------------------------------------------------------------
@@ -253,27 +238,5 @@ def test_rk23_takes_no_blocks():
 
 
 def test_bearing_model_agrees_with_dormand_prince():
-    from simcore.bearing import load_bearing
-    from simcore.model import OperatingPoint
-    from simcore.simulate import simulate
-
-    bearing = load_bearing("cwru_6205_de")
-    op = OperatingPoint(1797.0, 0.0, 400.0)
-    kw = dict(duration_s=0.004, settle_s=0.0, fs_hz=12000.0, channels=["housing_z_accel"])
-    rk23 = simulate(bearing, op, method="rk23", **kw)
-    dp5 = simulate(bearing, op, method="dopri5", rtol=1e-7, **kw)
-    assert rk23.status == Status.SUCCESS and rk23.method == "rk23"
-    # The most loaded ball's inner contact load over 4 ms from the quasi-static start agrees
-    # within 1% of its mean (as for the Rosenbrock-W method, tests/test_rosenbrock.py: the
-    # tolerance's scale on the contact approach gives 0.1%, the start's transient the rest).
-    j = max(range(bearing.geometry.balls), key=lambda k: np.mean(dp5.ball(k, "load_inner_n")))
-    a = rk23.ball(j, "load_inner_n")
-    b = dp5.ball(j, "load_inner_n")
-    assert np.mean(b) > 100.0
-    assert np.max(np.abs(a - b)) < 0.01 * np.mean(b)
-    # The housing acceleration the sensor sees (through the anti-alias filter): the RMS of
-    # the difference within 2% of the signal's RMS (its high-frequency content is the output
-    # most sensitive to the step).
-    ha = rk23.channel("housing_z_accel")
-    hb = dp5.channel("housing_z_accel")
-    assert np.sqrt(np.mean((ha - hb) ** 2)) < 0.02 * np.sqrt(np.mean(hb ** 2))
+    # The housing acceleration within 2% RMS as well (tests/method_agreement.py).
+    assert_bearing_agrees_with_dormand_prince("rk23", housing_rms_share=0.02)

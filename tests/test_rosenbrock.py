@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 import pytest
+from method_agreement import assert_bearing_agrees_with_dormand_prince
 from numba import njit
 
 from simcore.errors import InputError
@@ -326,23 +327,6 @@ def test_a_nonfinite_rhs_ends_with_a_status():
 
 
 def test_bearing_model_runs_and_agrees_with_dormand_prince():
-    from simcore.bearing import load_bearing
-    from simcore.model import OperatingPoint
-    from simcore.simulate import simulate
-
-    bearing = load_bearing("cwru_6205_de")
-    op = OperatingPoint(1797.0, 0.0, 400.0)
-    kw = dict(duration_s=0.004, settle_s=0.0, fs_hz=12000.0, channels=["housing_z_accel"])
-    rosw = simulate(bearing, op, method="ros34pw2", **kw)
-    dp5 = simulate(bearing, op, method="dopri5", rtol=1e-7, **kw)
-    assert rosw.status == Status.SUCCESS
-    assert rosw.method == "ros34pw2" and rosw.jacobian_evals >= 1
-    # The most loaded ball's inner contact load over 4 ms from the quasi-static start: the two
-    # methods at rtol 1e-4 and 1e-7 agree within 1% of the load's mean (the tolerance's scale on the
-    # contact approach, 1e-8 m in about 1e-5 m, gives 0.1%; 1% leaves room for the start's
-    # transient, where the methods' steps differ most).
-    j = max(range(bearing.geometry.balls), key=lambda k: np.mean(dp5.ball(k, "load_inner_n")))
-    a = rosw.ball(j, "load_inner_n")
-    b = dp5.ball(j, "load_inner_n")
-    assert np.mean(b) > 100.0  # a loaded ball (about 2.2·400 N / 9 at the bottom)
-    assert np.max(np.abs(a - b)) < 0.01 * np.mean(b)
+    # The loads within 1% (tests/method_agreement.py); no bound on the housing signal here.
+    rosw = assert_bearing_agrees_with_dormand_prince("ros34pw2", housing_rms_share=None)
+    assert rosw.jacobian_evals >= 1
