@@ -226,8 +226,8 @@ def run_dynamic_benchmark(duration_s: float = 0.05, fs_hz: float = 12000.0,
         ``share_integrator`` of the wall time; and ``profile`` if asked for.
     """
     from simcore.bearing import load_bearing
-    from simcore.model import ModelOptions, OperatingPoint, initial_state
-    from simcore.simulate import DEFAULT_METHOD, DEFAULT_RTOL, simulate, summarise
+    from simcore.model import OperatingPoint
+    from simcore.simulate import DEFAULT_METHOD, DEFAULT_RTOL
 
     rtol = DEFAULT_RTOL if rtol is None else rtol
     methods = (DEFAULT_METHOD,) if methods is None else tuple(methods)
@@ -236,57 +236,97 @@ def run_dynamic_benchmark(duration_s: float = 0.05, fs_hz: float = 12000.0,
                          f"{FAULT_CASE_MIN_DURATION_S} s (got {duration_s})")
     results = []
     warm = set()
-    for bc, method in ((c, m) for c in cases for m in methods):
-        case = bc.name
+    for bc in cases:
         bearing = load_bearing(bc.preset, contact_angle_deg=bc.contact_angle_deg)
         op = OperatingPoint(bc.speed_rpm, bc.axial_load_n, bc.radial_load_n)
         kwargs = _case_arguments(bc, bearing, op)
-        if method not in warm:
-            simulate(bearing, op, duration_s=1e-3, settle_s=0.0, fs_hz=fs_hz, rtol=rtol,
-                     method=method)
-            warm.add(method)
-        runs = [simulate(bearing, op, duration_s=duration_s, settle_s=0.0, fs_hz=fs_hz,
-                         rtol=rtol, method=method, **kwargs)
-                for _ in range(max(int(repeat), 1))]
-        res = min(runs, key=lambda r: r.wall_s)
-        y_probe = initial_state(bearing, op, res.params, res.quasistatic)
-        t_rhs, t_obs = time_kernel_calls(y_probe, res.params, 2000)
-        no_strips = res.params.copy()
-        no_strips[L.P_STRIPS] = 0  # the strip arrays stay in place; the kernels read none
-        t_rhs0, _ = time_kernel_calls(y_probe, no_strips, 2000)
-        n_samples = res.time_s.size
-        wall = res.wall_s
-        share_rhs = min(res.rhs_evals * t_rhs / wall, 1.0)
-        share_obs = min(n_samples * t_obs / wall, 1.0)
-        row = {
-            "case": case, "method": method, "rtf": res.rtf,
-            "rtf_median": float(np.median([r.rtf for r in runs])), "repeat": len(runs),
-            "steps": res.steps, "rejected_steps": res.rejected_steps,
-            "rhs_evals": res.rhs_evals, "wall_s": wall, "simulated_s": res.simulated_s,
-            "status": res.status.name, "rtol": rtol, "strips": ModelOptions().strips,
-            "defect": bc.defect,
-            "rhs_us": t_rhs * 1e6, "rhs_no_traction_us": t_rhs0 * 1e6,
-            "share_rhs": share_rhs,
-            "share_traction": min(res.rhs_evals * max(t_rhs - t_rhs0, 0.0) / wall, 1.0),
-            "share_observe": share_obs,
-            "share_integrator": max(1.0 - share_rhs - share_obs, 0.0),
-        }
-        if res.error_share is not None:
-            row["error_share_by_block"] = error_share_by_block(res.error_share, res.balls,
-                                                               len(res.channels))
-        if method != REFERENCE_METHOD:
-            ref = simulate(bearing, op, duration_s=duration_s, settle_s=0.0, fs_hz=fs_hz,
-                           rtol=REFERENCE_RTOL, method=REFERENCE_METHOD, **kwargs)
-            ref_summary = summarise(ref, bearing, op)
-            line = None
-            if bc.defect:
-                target = (ref_summary["ball_spin_hz"] if bc.defect == "ball_pit"
-                          else characteristic_frequencies(bearing, bc.speed_rpm)["bpfi_hz"])
-                line = (fault_line_amplitude(res, fs_hz, target),
-                        fault_line_amplitude(ref, fs_hz, target))
-                row["fault_line_hz"] = target
-            row.update(reference_differences(summarise(res, bearing, op), ref_summary, line))
-        if profile and method in EXPLICIT_TABLEAUS and not bc.defect:
-            row["profile"] = profile_case(bearing, op, res, rtol, fs_hz)
-        results.append(row)
+        reference = None  # run once per case, for every method but the reference
+        for method in methods:
+            row, res = _method_row(bc, bearing, op, kwargs, method, duration_s, fs_hz, rtol,
+                                   repeat, profile, warm)
+            if method != REFERENCE_METHOD:
+                if reference is None:
+                    reference = _reference_run(bc, bearing, op, kwargs, duration_s, fs_hz)
+                row.update(_differences_from(reference, res, bc, bearing, op, fs_hz))
+            results.append(row)
     return results
+
+
+def _reference_run(case: BenchCase, bearing, operating, kwargs: dict, duration_s: float,
+                   fs_hz: float):
+    """The case's reference run (:data:`REFERENCE_METHOD` at :data:`REFERENCE_RTOL`), its
+    summary, and (for a case with a defect) the fault frequency [Hz] and the reference's
+    envelope line there."""
+    from simcore.simulate import simulate, summarise
+
+    ref = simulate(bearing, operating, duration_s=duration_s, settle_s=0.0, fs_hz=fs_hz,
+                   rtol=REFERENCE_RTOL, method=REFERENCE_METHOD, **kwargs)
+    ref_summary = summarise(ref, bearing, operating)
+    target = line = None
+    if case.defect:
+        target = (ref_summary["ball_spin_hz"] if case.defect == "ball_pit"
+                  else characteristic_frequencies(bearing, case.speed_rpm)["bpfi_hz"])
+        line = fault_line_amplitude(ref, fs_hz, target)
+    return ref_summary, target, line
+
+
+def _differences_from(reference, res, case: BenchCase, bearing, operating,
+                      fs_hz: float) -> dict:
+    """A row's :func:`reference_differences` (and ``fault_line_hz``) against the case's
+    :func:`_reference_run`."""
+    from simcore.simulate import summarise
+
+    ref_summary, target, ref_line = reference
+    out = {}
+    line = None
+    if case.defect:
+        line = (fault_line_amplitude(res, fs_hz, target), ref_line)
+        out["fault_line_hz"] = target
+    out.update(reference_differences(summarise(res, bearing, operating), ref_summary, line))
+    return out
+
+
+def _method_row(bc: BenchCase, bearing, op, kwargs: dict, method: str, duration_s: float,
+                fs_hz: float, rtol: float, repeat: int, profile: bool, warm: set):
+    """One case's row for one method (the fastest of ``repeat`` runs, its timing shares and
+    profile) and that fastest run; ``warm`` holds the methods already compiled."""
+    from simcore.model import ModelOptions, initial_state
+    from simcore.simulate import simulate
+
+    case = bc.name
+    if method not in warm:
+        simulate(bearing, op, duration_s=1e-3, settle_s=0.0, fs_hz=fs_hz, rtol=rtol,
+                 method=method)
+        warm.add(method)
+    runs = [simulate(bearing, op, duration_s=duration_s, settle_s=0.0, fs_hz=fs_hz,
+                     rtol=rtol, method=method, **kwargs)
+            for _ in range(max(int(repeat), 1))]
+    res = min(runs, key=lambda r: r.wall_s)
+    y_probe = initial_state(bearing, op, res.params, res.quasistatic)
+    t_rhs, t_obs = time_kernel_calls(y_probe, res.params, 2000)
+    no_strips = res.params.copy()
+    no_strips[L.P_STRIPS] = 0  # the strip arrays stay in place; the kernels read none
+    t_rhs0, _ = time_kernel_calls(y_probe, no_strips, 2000)
+    n_samples = res.time_s.size
+    wall = res.wall_s
+    share_rhs = min(res.rhs_evals * t_rhs / wall, 1.0)
+    share_obs = min(n_samples * t_obs / wall, 1.0)
+    row = {
+        "case": case, "method": method, "rtf": res.rtf,
+        "rtf_median": float(np.median([r.rtf for r in runs])), "repeat": len(runs),
+        "steps": res.steps, "rejected_steps": res.rejected_steps,
+        "rhs_evals": res.rhs_evals, "wall_s": wall, "simulated_s": res.simulated_s,
+        "status": res.status.name, "rtol": rtol, "strips": ModelOptions().strips,
+        "defect": bc.defect,
+        "rhs_us": t_rhs * 1e6, "rhs_no_traction_us": t_rhs0 * 1e6,
+        "share_rhs": share_rhs,
+        "share_traction": min(res.rhs_evals * max(t_rhs - t_rhs0, 0.0) / wall, 1.0),
+        "share_observe": share_obs,
+        "share_integrator": max(1.0 - share_rhs - share_obs, 0.0),
+    }
+    if res.error_share is not None:
+        row["error_share_by_block"] = error_share_by_block(res.error_share, res.balls,
+                                                           len(res.channels))
+    if profile and method in EXPLICIT_TABLEAUS and not bc.defect:
+        row["profile"] = profile_case(bearing, op, res, rtol, fs_hz)
+    return row, res
