@@ -264,7 +264,7 @@ def integrate_kernel(a, c, e, p, error_exponent, beta1, beta2, rhs, observe, pos
 
     k_out = observe_start(observe, t, y, params, work, t_out0, fs_out, out)
     h, extra = first_step(rhs, t, y, K[0], t_end, rtol, atol, params, work, y_stage, K[1],
-                          h0, h_min, h_max, fixed_step)
+                          h0, h_min, h_max, fixed_step, error_exponent)
     n_rhs += extra
 
     err_prev = PI_ERR_PREV_FLOOR

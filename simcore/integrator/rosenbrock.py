@@ -145,7 +145,7 @@ def integrate_rosw_kernel(rhs, observe, post_step, t0, y0, t_end, rtol, atol, h0
 
     k_out = observe_start(observe, t, y, params, work, t_out0, fs_out, out)
     h, extra = first_step(rhs, t, y, f0, t_end, rtol, atol, params, work, y_stage, f1, h0,
-                          h_min, h_max, fixed_step)
+                          h_min, h_max, fixed_step, ROSW_ERROR_EXPONENT)
     n_rhs += extra
 
     err_prev = PI_ERR_PREV_FLOOR

@@ -14,7 +14,6 @@ from numba import njit
 
 from simcore.integrator.controller import (
     EPS,
-    ERROR_EXPONENT,
     FIXED_STEP_STRETCH,
     LAST_STEP_STRETCH,
     MAX_FACTOR,
@@ -84,8 +83,10 @@ def pi_next_step(h, h_try, t_new, t_end, h_max, err_norm, err_prev, rejected_las
 
 
 @njit(cache=False, nogil=True)
-def _select_initial_step(rhs, t0, y0, f0, t_end, rtol, atol, params, work, y1, f1):
-    """Initial step size of Hairer, Nørsett & Wanner (1993), Sect. II.4 (as scipy).
+def _select_initial_step(rhs, t0, y0, f0, t_end, rtol, atol, params, work, y1, f1,
+                         error_exponent):
+    """Initial step size of Hairer, Nørsett & Wanner (1993), Sect. II.4 (as scipy), with the
+    method's ``error_exponent`` 1/(q + 1), q the order of its error estimate.
 
     Costs one rhs evaluation (written into ``f1``; ``y1`` is scratch). Returns the step [s];
     the caller clips it to [h_min, h_max].
@@ -118,7 +119,7 @@ def _select_initial_step(rhs, t0, y0, f0, t_end, rtol, atol, params, work, y1, f
     if d1 <= 1e-15 and d2 <= 1e-15:
         h_b = max(1e-6, h_a * 1e-3)
     else:
-        h_b = (0.01 / max(d1, d2)) ** ERROR_EXPONENT
+        h_b = (0.01 / max(d1, d2)) ** error_exponent
     return min(100.0 * h_a, h_b, interval)
 
 
@@ -137,14 +138,14 @@ def observe_start(observe, t, y, params, work, t_out0, fs_out, out):
 
 @njit(cache=False, nogil=True)
 def first_step(rhs, t, y, f0, t_end, rtol, atol, params, work, y_scratch, f_scratch, h0, h_min,
-               h_max, fixed_step):
+               h_max, fixed_step, error_exponent):
     """The first step [s]: h0 (with fixed steps, or when > 0) or
-    :func:`_select_initial_step`'s, clipped to [h_min, h_max] unless fixed; and the rhs calls it
-    made (0 or 1)."""
+    :func:`_select_initial_step`'s for the method's ``error_exponent``, clipped to [h_min,
+    h_max] unless fixed; and the rhs calls it made (0 or 1)."""
     if fixed_step:
         return h0, 0
     if h0 > 0.0:
         return min(max(h0, h_min), h_max), 0
     h = _select_initial_step(rhs, t, y, f0, t_end, rtol, atol, params, work, y_scratch,
-                             f_scratch)
+                             f_scratch, error_exponent)
     return min(max(h, h_min), h_max), 1
