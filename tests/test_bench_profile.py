@@ -152,3 +152,17 @@ def test_bench_refuses_too_short_records_for_the_defect_cases():
 
     with pytest.raises(InputError, match="duration_s"):
         run_dynamic_benchmark(duration_s=0.005, repeat=1, cases=DYNAMIC_CASES[-1:])
+
+
+def test_bench_printout_names_the_cases_it_did_not_profile(capsys):
+    """``simcore bench --profile`` prints the profiled rows and names the rest (the defect
+    cases have no ``profile`` entry); a row without one once raised KeyError after the table."""
+    from simcore.apps.cli import _print_bench
+
+    case = [c for c in DYNAMIC_CASES if c.name.startswith("cwru_6205_de") and not c.defect][:1]
+    (row,) = run_dynamic_benchmark(duration_s=0.002, repeat=1, cases=case, profile=True)
+    bare = {k: v for k, v in row.items() if k != "profile"} | {"case": "a defect case"}
+    _print_bench([row, bare])
+    out = capsys.readouterr().out
+    assert "accepted h" in out
+    assert "not profiled: a defect case" in out

@@ -408,11 +408,16 @@ def _print_bench(rows: list[dict]) -> None:
     print(f"(one core; rtol {rows[0]['rtol']:g}, {rows[0]['strips']} traction strips; RTF of "
           f"the fastest of {rows[0]['repeat']} runs, and their median; strips% is the part of "
           f"rhs% spent in the traction strips)")
-    if rows and "profile" in rows[0]:
+    profiled = [r for r in rows if "profile" in r]
+    if profiled:
         from simcore.apps.profile import format_profile
 
-        for r in rows:
+        for r in profiled:
             print(format_profile(r))
+        skipped = [r["case"] for r in rows if "profile" not in r]
+        if skipped:
+            print("(not profiled: " + "; ".join(skipped) + "; the profile covers the explicit "
+                  "methods on the cases without a defect)")
 
 
 def _print_human(command: str, result) -> None:
