@@ -353,24 +353,35 @@ def test_runup_cage_lags_behind_its_steady_slip(runup):
     600 and 1200 rpm and -0.046% at 1800 rpm (the cage a little faster than the nominal-angle
     FTF); during the 10 Hz/s run-up -0.028% at 630 rpm rising to -0.040% at 1770 rpm: a lag of
     0.020 to 0.008 percentage points, about the same 0.7-0.9 mHz absolute lag throughout (inertia at
-    a constant acceleration against the traction's linear slope)."""
+    a constant acceleration against the traction's linear slope).
+
+    The steady slip is taken at each window's own speed (linear between the three steady runs):
+    at the ramp's end the lag is 0.008 pp, and the 0.002 pp the steady slip moves between 1200
+    and 1800 rpm would otherwise be a quarter of it (one steady run at 1200 rpm put the last
+    window 30% off the median absolute lag after rounding-level changes of the trajectory)."""
     b, op, r = runup
     per_hz = characteristic_frequencies(b, 60.0)["ftf_hz"]
     ramp = _windowed_cage_slip_pct(r, per_hz)
-    steady = simulate(b, OperatingPoint(1200.0, 0.0, 400.0), duration_s=0.3, settle_s=0.05,
-                      fs_hz=12000.0, options=ModelOptions(traction_saturation_speed_m_s=0.1),
-                      race_spall=RaceSpall("outer", 180.0, SPALL_007, SPALL_007,
-                                           CWRU_FAULT_DEPTH_M),
-                      channels=("housing_z_accel",))
-    steady_slip = _windowed_cage_slip_pct(steady, per_hz)[:, 1].mean()
+    steady_hz, steady_pct = [], []
+    for rpm in (600.0, 1200.0, 1800.0):
+        steady = simulate(b, OperatingPoint(rpm, 0.0, 400.0), duration_s=0.3, settle_s=0.05,
+                          fs_hz=12000.0,
+                          options=ModelOptions(traction_saturation_speed_m_s=0.1),
+                          race_spall=RaceSpall("outer", 180.0, SPALL_007, SPALL_007,
+                                               CWRU_FAULT_DEPTH_M),
+                          channels=("housing_z_accel",))
+        windows = _windowed_cage_slip_pct(steady, per_hz)
+        steady_hz.append(windows[:, 0].mean())
+        steady_pct.append(windows[:, 1].mean())
+    steady_slip = np.interp(ramp[:, 0], steady_hz, steady_pct)
     lag_pp = ramp[:, 1] - steady_slip
-    print(f"steady slip {steady_slip:.4f}%, run-up lag {lag_pp.min():.4f}..{lag_pp.max():.4f} "
-          f"pp")
-    # The steady slip moves by 0.002 pp between 600 and 1800 rpm (measured): every window's
-    # lag must stand above that.
+    print(f"steady slip {np.round(steady_pct, 4)}% at {np.round(steady_hz, 2)} Hz, run-up lag "
+          f"{lag_pp.min():.4f}..{lag_pp.max():.4f} pp")
+    # The lag must stand clear of zero: above the 0.002 pp the steady slip moves over the
+    # speed range (measured), which the interpolation takes out.
     assert np.all(lag_pp > 0.004), lag_pp
     # A constant acceleration gives a constant absolute lag: within ±30% of its median (the
-    # windows' spall impacts and the speed dependence of the steady slip scatter it).
+    # windows' spall impacts scatter it).
     lag_hz = lag_pp / 100.0 * per_hz * ramp[:, 0]  # f_FTF - f_cage beyond the steady slip
     print(f"absolute lag {1e3 * lag_hz.min():.3f}..{1e3 * lag_hz.max():.3f} mHz")
     assert np.all(np.abs(lag_hz / np.median(lag_hz) - 1.0) < 0.3), lag_hz
