@@ -1,10 +1,14 @@
-"""How the kernels are compiled: the ``@kernel`` decorator.
+"""How the kernels are compiled: the ``@kernel`` decorator, and the right-hand side's flags.
 
 ``@kernel`` is ``numba.njit(cache=True, error_model="numpy")``: a division by zero gives
 inf/NaN (which the integrator reports as a non-finite state) instead of raising, and spares a
 check on every division. Its on-disk cache is stamped with every file the kernels are compiled
 from (:data:`SOURCE_FILES`, see :mod:`simcore.jit`), so that an edit of any kernel module
 recompiles them all.
+
+``@rhs_kernel`` compiles the right-hand side :func:`simcore.kernels.rhs.bearing_rhs` with two of
+LLVM's fast-math flags (:data:`RHS_FASTMATH`); the contact kernels inlined into it
+(``@inline_kernel``) take its flags, every other kernel is IEEE-strict.
 """
 
 from __future__ import annotations
@@ -24,3 +28,18 @@ kernel = cached_njit(SOURCE_FILES, error_model="numpy")
 #: ``pocket_film`` and ``rolling_resistance_moment`` made the right-hand side 17-30% faster on
 #: states of five runs, and its compilation 2.3 s longer (12.9 -> 15.2 s on one core).
 inline_kernel = cached_njit(SOURCE_FILES, error_model="numpy", inline="always")
+
+#: LLVM fast-math flags of the right-hand side: ``arcp`` lets a division become a product with
+#: the reciprocal (one reciprocal then serves several divisions by the same value: the contact
+#: normal's components by its length, the forces by the masses; 1 ulp at most), ``contract``
+#: fuses a product and a sum into one FMA (one rounding instead of two). Neither reorders a sum
+#: nor assumes away NaN, inf or the sign of zero (``reassoc``, ``nnan``, ``ninf``, ``nsz``):
+#: the integrator's finiteness checks still see a NaN, and no cancellation changes. Measured on
+#: the bench cases (0.1 s, rk3x, one core): RTF +7 to +14% (cwru_6205_de IR007 at u_sat 0.1
+#: 0.529 -> 0.564, niu2017 condition 4 0.547 -> 0.621), the same steps to within 0.1%. Adding
+#: ``nsz`` and ``reassoc`` gained 3% more; they are left out (an ``atan2`` reads the sign of
+#: zero, and a reordered sum is no longer the one the NumPy twins check). On every kernel the
+#: flags broke an ``asin(x/c)`` at x = c (a spall's footprint share lost 1.3e-10: ``arcp`` put
+#: x/c below 1): the defect kernels, which the right-hand side calls, stay strict.
+RHS_FASTMATH = frozenset({"arcp", "contract"})
+rhs_kernel = cached_njit(SOURCE_FILES, error_model="numpy", fastmath=set(RHS_FASTMATH))

@@ -7,7 +7,7 @@ from simcore.kernels.ballset import ball_geometry, drag_knots
 from simcore.kernels.cage import guide_contact, pocket_contact
 from simcore.kernels.contact import race_contact
 from simcore.kernels.defects import spall_current_azimuth
-from simcore.kernels.jit import kernel
+from simcore.kernels.jit import rhs_kernel
 from simcore.kernels.layout import (
     B_OMEGA,
     B_POS,
@@ -116,7 +116,7 @@ from simcore.kernels.state import (
 from simcore.kernels.unmanaged import unmanaged
 
 
-@kernel
+@rhs_kernel
 def bearing_rhs(t, y, p, work, dydt):
     """dy/dt of the whole bearing: balls (6 DOF each), cage (6 DOF), inner ring, housing.
 
