@@ -43,13 +43,14 @@ from datagen.splits import (
 from datagen.tacho import TACHO_CHANNEL
 from simcore.bearing import MATERIAL_PARTS, Bearing, bearing_from_dict, load_bearing, preset_names
 from simcore.errors import InputError, check_number, short_repr, type_name
+from simcore.integrator import METHODS
 from simcore.model import (
     BALL_GRADES_LOT_VARIATION_M,
     TRACTION_LAWS,
     ModelOptions,
     ring_and_rotor_mass,
 )
-from simcore.simulate import CHANNEL_NAMES
+from simcore.simulate import CHANNEL_NAMES, DEFAULT_METHOD
 
 _MODEL_DEFAULTS = ModelOptions()
 #: Legal channel names: simcore's housing channels and the tacho (:mod:`datagen.tacho`).
@@ -207,12 +208,16 @@ class RecordConfig:
         Sample rate [Hz].
     channels : tuple of str
         Output channels (:data:`CHANNELS`).
+    integration_method : str
+        The integrator's method (:data:`simcore.integrator.METHODS`; default
+        :data:`simcore.simulate.DEFAULT_METHOD`).
     """
 
     duration_s: float
     settle_s: float
     fs_hz: float
     channels: tuple[str, ...]
+    integration_method: str = DEFAULT_METHOD
 
     @property
     def vibration_channels(self) -> tuple[str, ...]:
@@ -225,9 +230,14 @@ class RecordConfig:
         return round(self.duration_s * self.fs_hz)
 
     def resolved(self) -> dict[str, Any]:
-        """The section with every default filled in."""
-        return {"duration_s": self.duration_s, "settle_s": self.settle_s, "fs_hz": self.fs_hz,
-                "channels": list(self.channels)}
+        """The section with every default filled in; ``integration_method`` only where it is
+        not the default, so that a config without the key keeps its hash (and its records their
+        ids) from before the key existed."""
+        out = {"duration_s": self.duration_s, "settle_s": self.settle_s, "fs_hz": self.fs_hz,
+               "channels": list(self.channels)}
+        if self.integration_method != DEFAULT_METHOD:
+            out["integration_method"] = self.integration_method
+        return out
 
 
 @dataclass(frozen=True)
@@ -370,7 +380,7 @@ _BEARING_KEYS = ("preset", "path", *_BEARING_INLINE, "contact_angle_deg")
 _OPERATING_VALUES = ("speed_rpm", "speed_profile", "axial_load_n", "radial_load_n")
 _OPERATING_KEYS = (*_OPERATING_VALUES, "points", "point_choice")
 _POINT_KEYS = (*_OPERATING_VALUES, "contact_angle_deg")
-_RECORD_KEYS = ("duration_s", "settle_s", "fs_hz", "channels")
+_RECORD_KEYS = ("duration_s", "settle_s", "fs_hz", "channels", "integration_method")
 _SPLIT_KEYS = (*SPLITS, "method", "stratify")
 _ANGLE_BOUNDS = {"low": 0.0, "high": 60.0, "high_open": True}
 
@@ -541,7 +551,9 @@ def _parse_record(value: Any) -> RecordConfig:
     if round(duration * fs) < 1:
         raise InputError(f"record.duration_s: gives no sample at fs_hz = {fs:g} "
                          f"(got {duration!r} s)")
-    return RecordConfig(duration, settle, fs, tuple(channels))
+    method = check_string("record.integration_method",
+                          table.get("integration_method", DEFAULT_METHOD), METHODS)
+    return RecordConfig(duration, settle, fs, tuple(channels), method)
 
 
 def _parse_model(value: Any) -> ModelConfig:

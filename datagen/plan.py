@@ -37,7 +37,7 @@ from simcore.defects import BallDefect, RaceSpall, pit_direction_on_track
 from simcore.errors import InputError
 from simcore.operating import SpeedProfile
 from simcore.quasistatic import QuasiStaticResult
-from simcore.simulate import STRIKE_MIN_DIP_FRACTION
+from simcore.simulate import DEFAULT_METHOD, STRIKE_MIN_DIP_FRACTION
 
 #: Uniforms drawn per record, whatever its class (slots 14-15 are reserved).
 N_DRAWS = 16
@@ -111,6 +111,8 @@ class RecordSpec:
         Position in the sequence's life, j/(N - 1) [-]; None outside a sequence.
     rul_s : float or None
         Remaining useful life, (N - 1 - j)·``record_interval_s`` [s]; None outside a sequence.
+    integration_method : str
+        The integrator's method (``record.integration_method``).
     """
 
     index: int
@@ -142,6 +144,7 @@ class RecordSpec:
     sequence_id: str = ""
     life_fraction: float | None = None
     rul_s: float | None = None
+    integration_method: str = DEFAULT_METHOD
 
     def profile(self) -> SpeedProfile | None:
         """The record's :class:`simcore.operating.SpeedProfile` (None at constant speed)."""
@@ -167,8 +170,11 @@ class RecordSpec:
     def to_dict(self) -> dict[str, Any]:
         """A JSON-able dict of every field (the orientation as its JSON object; no
         ``speed_profile`` key at constant speed, as before profiles existed, and the sequence
-        fields only for a record of a sequence: the plans of other configs are unchanged)."""
+        fields only for a record of a sequence, ``integration_method`` only where it is not the
+        default: the plans of other configs are unchanged)."""
         out = dataclasses.asdict(self)
+        if self.integration_method == DEFAULT_METHOD:
+            del out["integration_method"]
         if out["speed_profile"] is None:
             del out["speed_profile"]
         if not self.sequence_id:
@@ -333,6 +339,7 @@ def _row(config: DatasetConfig, i: int, run_id: str, fault_type: str, k: int, u:
         radial_load_n=point.radial_load_n.draw(u[slot["radial_load_n"]], k),
         contact_angle_deg=angle, fs_hz=record.fs_hz, duration_s=record.duration_s,
         settle_s=record.settle_s, channels=record.channels, sensor=config.sensor,
+        integration_method=record.integration_method,
         model_options=config.model.resolved(), strike_min_dip_fraction=(
             STRIKE_MIN_DIP_FRACTION if config.defects is None
             else config.defects.strike_min_dip_fraction),

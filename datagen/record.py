@@ -125,7 +125,7 @@ def simulate_record(spec: RecordSpec, inputs: RecordInputs, rtol: float
                       ball_defect=inputs.ball_defect, race_spall=inputs.race_spall,
                       options=inputs.options, quasistatic=inputs.quasistatic,
                       channels=[ch for ch in spec.channels if ch != TACHO_CHANNEL],
-                      speed_profile=spec.profile())
+                      speed_profile=spec.profile(), method=spec.integration_method)
     if result.status is not Status.SUCCESS:
         raise RuntimeError(f"simulation status {result.status.name}: {result.message}")
     summary = summarise(result, inputs.bearing, inputs.operating,
@@ -238,11 +238,12 @@ def produce_record(spec: RecordSpec, bearing_spec: BearingSpec, version: str
 
 def warm_up(plan: Sequence[RecordSpec], bearing_spec: BearingSpec) -> float:
     """Compile (or load) the numba kernels in this process with a tiny run of the first
-    record's inputs (nothing for an empty plan); wall time [s]."""
+    record's inputs and integration method (nothing for an empty plan); wall time [s]."""
     start = time.perf_counter()
     if plan:
         spec = plan[0]
         inputs = record_inputs(spec, bearing_spec)
         simulate(inputs.bearing, inputs.operating, duration_s=4.0 / spec.fs_hz, settle_s=0.0,
-                 fs_hz=spec.fs_hz, options=inputs.options, quasistatic=inputs.quasistatic)
+                 fs_hz=spec.fs_hz, options=inputs.options, quasistatic=inputs.quasistatic,
+                 method=spec.integration_method)
     return time.perf_counter() - start

@@ -485,6 +485,7 @@ def _build(config: DatasetConfig, plan: list[RecordSpec], work: Path, options: R
             "rows_per_record": len(config.record.channels),
             "record_id": ("record_id" if len(config.record.channels) == 1
                           else "record_id-channel"),
+            "integration_method": config.record.integration_method,
             "rtol": FIRST_RTOL, "retry_rtol": RETRY_RTOL,
             "retried": {plan[i].record_id: retried[i] for i in sorted(retried)},
             "sensor": ("datagen.sensor (speed warp, structural modes, shaft 1x, background "

@@ -257,14 +257,8 @@ def test_several_channels_rows_and_ids(tmp_path):
                                                    "housing_z_accel": "m/s^2"}
 
 
-def test_a_record_integrates_the_filters_of_its_channels_only(tmp_path, monkeypatch):
-    """simulate() is asked for the record's channels, so that the state carries anti-alias
-    filter states for those two only (FILTER_ORDER each, after the balls)."""
-    from simcore.kernels import layout as L
-
-    config = load_config(write_config(tmp_path, channels='["housing_z_accel", "housing_y_vel"]',
-                                      shaft="{ housing_z_accel = 0.1 }"))
-    spec = make_plan(config)[0]
+def spy_on_simulate(monkeypatch) -> list:
+    """Wrap datagen.record's simulate(): the returned list collects every result it gives."""
     seen = []
     real_simulate = record.simulate
 
@@ -273,11 +267,35 @@ def test_a_record_integrates_the_filters_of_its_channels_only(tmp_path, monkeypa
         return seen[-1]
 
     monkeypatch.setattr(record, "simulate", spy)
+    return seen
+
+
+def test_a_record_integrates_the_filters_of_its_channels_only(tmp_path, monkeypatch):
+    """simulate() is asked for the record's channels, so that the state carries anti-alias
+    filter states for those two only (FILTER_ORDER each, after the balls)."""
+    from simcore.kernels import layout as L
+
+    config = load_config(write_config(tmp_path, channels='["housing_z_accel", "housing_y_vel"]',
+                                      shaft="{ housing_z_accel = 0.1 }"))
+    spec = make_plan(config)[0]
+    seen = spy_on_simulate(monkeypatch)
     out = record.produce_record(spec, config.bearing, "test")
     assert out["failure"] is None and len(seen) == 1
     assert seen[0].channels == spec.channels == ("housing_z_accel", "housing_y_vel")
     balls = config.bearing.at(spec.contact_angle_deg).geometry.balls
     assert seen[0].final_state.size == L.state_size(balls, 2) == L.state_size(balls, 0) + 22
+
+
+def test_a_record_runs_its_configs_integration_method(tmp_path, monkeypatch):
+    """``record.integration_method`` reaches simulate() for the record and for the warm-up
+    (which compiles that method's kernel), and the manifest names it."""
+    config = load_config(write_config(tmp_path))
+    spec = dataclasses.replace(make_plan(config)[0], integration_method="rk23")
+    seen = spy_on_simulate(monkeypatch)
+    record.warm_up([spec], config.bearing)
+    out = record.produce_record(spec, config.bearing, "test")
+    assert out["failure"] is None
+    assert [r.method for r in seen] == ["rk23", "rk23"]
 
 
 # --------------------------------------------------------------------------------------------
@@ -580,6 +598,7 @@ def test_failure_is_retried_once_then_recorded(tiny, tmp_path, monkeypatch):
     assert flaky.record_id in set(df.record_id)
     assert manifest["failures"] == 1
     assert manifest["generation"]["retried"] == {flaky.record_id: record.RETRY_RTOL}
+    assert manifest["generation"]["integration_method"] == "rk3x"  # the default
     assert manifest["counts"]["records"] == len(plan) - 1
 
 
