@@ -43,7 +43,6 @@ from datagen.splits import (
 from datagen.tacho import TACHO_CHANNEL
 from simcore.bearing import MATERIAL_PARTS, Bearing, bearing_from_dict, load_bearing, preset_names
 from simcore.errors import InputError, check_number, short_repr, type_name
-from simcore.integrator import METHODS
 from simcore.model import (
     BALL_GRADES_LOT_VARIATION_M,
     TRACTION_LAWS,
@@ -51,6 +50,7 @@ from simcore.model import (
     ring_and_rotor_mass,
 )
 from simcore.simulate import CHANNEL_NAMES, DEFAULT_METHOD
+from simcore.simulate import SIMULATE_METHODS as METHODS
 
 _MODEL_DEFAULTS = ModelOptions()
 #: Legal channel names: simcore's housing channels and the tacho (:mod:`datagen.tacho`).

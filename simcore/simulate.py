@@ -44,6 +44,7 @@ from simcore.kernels.events import (
 from simcore.kernels.observe import bearing_observe
 from simcore.kernels.rhs import bearing_rhs
 from simcore.kinematics import characteristic_frequencies
+from simcore.method_selection import AUTO_METHOD, MethodChoice, select_method
 from simcore.model import (
     ModelOptions,
     OperatingPoint,
@@ -68,6 +69,10 @@ DEFAULT_RTOL = 1e-4
 #: stays the reference (``simcore bench``) and the better choice at tight tolerances (rtol
 #: below about 1e-6).
 DEFAULT_METHOD = "rk3x"
+#: What ``method`` may name: an integrator method, or ``"auto"`` (:mod:`simcore.method_selection`:
+#: the explicit pair with the largest stable step per rhs call over the spectrum at the start,
+#: the default unless another reaches 10% further).
+SIMULATE_METHODS = (*METHODS, AUTO_METHOD)
 #: Smallest load dip, as a share of the contact's load before the defect came under it, of a
 #: defect contact counted as a strike [-]. Measured on the 6205 at 1797 rpm and 400 N: a healthy
 #: loaded contact's load moves by a median 0.12% over 0.5 ms (a defect passage's duration); a
@@ -171,7 +176,11 @@ class SimulationResult:
     duration_s : float
         Recorded time after settling asked for [s] (the profile's record length).
     method : str
-        The integration method (``simcore.integrator.METHODS``).
+        The integration method that ran (``simcore.integrator.METHODS``; the chosen one for
+        ``"auto"``).
+    method_choice : MethodChoice or None
+        For ``method="auto"``: the choice and the spectrum it was made from
+        (:func:`simcore.method_selection.select_method`); None otherwise.
     jacobian_evals : int
         Jacobian-block evaluations (0 for the explicit methods).
     error_share : ndarray or None
@@ -200,6 +209,7 @@ class SimulationResult:
     speed_profile: SpeedProfile | None = None
     duration_s: float = math.nan
     method: str = DEFAULT_METHOD
+    method_choice: MethodChoice | None = field(default=None, repr=False)
     jacobian_evals: int = 0
     error_share: np.ndarray | None = field(default=None, repr=False)
 
@@ -287,6 +297,9 @@ def simulate(bearing: Bearing, operating: OperatingPoint, *, duration_s: float,
         The inner ring's speed Ω(τ), τ = t - settle_s (docs/model.md §2.1); constant at
         ``operating.speed_rpm`` by default. It must start at ``operating.speed_rpm``, the speed
         of the quasi-static start and of the settling time.
+    method : str
+        One of :data:`SIMULATE_METHODS`: an integrator method, or ``"auto"``, the explicit pair
+        chosen from the spectrum at the start (:mod:`simcore.method_selection`).
 
     Returns
     -------
@@ -297,8 +310,9 @@ def simulate(bearing: Bearing, operating: OperatingPoint, *, duration_s: float,
     fs_hz = check_number("fs-hz", fs_hz, low=1000.0, unit="Hz")
     rtol = check_number("rtol", rtol, low=0.0, low_open=True, high=1e-2, high_open=True)
     channel_ids = channel_indices(channels)
-    if method not in METHODS:
-        raise InputError(f"method: must be one of {', '.join(METHODS)} (got {method!r})")
+    if method not in SIMULATE_METHODS:
+        raise InputError(f"method: must be one of {', '.join(SIMULATE_METHODS)} "
+                         f"(got {method!r})")
     options = ModelOptions() if options is None else options
     profile = check_speed_profile(speed_profile, operating)
     # The event log's room and merge gap are sized at the run's highest speed.
@@ -320,6 +334,10 @@ def simulate(bearing: Bearing, operating: OperatingPoint, *, duration_s: float,
     work = new_work(capacity)
     n_obs = L.observe_size(bearing.geometry.balls)
     t_end = settle_s + duration_s
+    choice = None
+    if method == AUTO_METHOD:
+        choice = select_method(params, y0, atol, rtol, DEFAULT_METHOD)
+        method = choice.method
     method_args = {"method": method}
     # Steps end where the prescribed speed's slope jumps (a step across one loses an order).
     breakpoints = sorted({settle_s + tau for tau in profile.kink_times_s(duration_s)
@@ -352,7 +370,7 @@ def simulate(bearing: Bearing, operating: OperatingPoint, *, duration_s: float,
         simulated_s=float(res.t), compile_s=compile_s, quasistatic=qs, events=events,
         events_lost=events_lost(work), settle_s=settle_s, final_state=res.y,
         params=params, channels=tuple(CHANNEL_NAMES[ch] for ch in channel_ids),
-        speed_profile=profile, duration_s=duration_s, method=method,
+        speed_profile=profile, duration_s=duration_s, method=method, method_choice=choice,
         jacobian_evals=res.jacobian_evals, error_share=res.error_share)
 
 

@@ -688,7 +688,7 @@ BAD = [
     ("record too long", S("record", "duration_s", 59.99), "record.duration_s"),
     ("negative settle", S("record", "settle_s", -0.1), "record.settle_s"),
     ("unknown integration method", S("record", "integration_method", "rk4"),
-     "record.integration_method: must be one of dopri5, rk23, rk3x"),
+     "record.integration_method: must be one of dopri5, rk23, rk3x, ros34pw2, auto"),
     ("missing record", D("record"), "record"),
     ("mode above Nyquist", S("sensor", "modes", 0, "frequency_hz", 6000.0),
      "sensor.modes[0].frequency_hz"),

@@ -42,10 +42,10 @@ from simcore.errors import (
     print_error,
 )
 from simcore.hertz import DEFAULT_METHOD, METHODS, RACES, race_contact
-from simcore.integrator import METHODS as INTEGRATION_METHODS
 from simcore.kinematics import characteristic_frequencies
 from simcore.quasistatic import RACE_CONTROLS, solve_quasistatic
 from simcore.simulate import DEFAULT_METHOD as DEFAULT_INTEGRATION_METHOD
+from simcore.simulate import SIMULATE_METHODS as INTEGRATION_METHODS
 from simcore.simulate import STRIKE_MIN_DIP_FRACTION
 
 EXIT_FAILED = 1

@@ -33,9 +33,9 @@ import time
 
 import numpy as np
 from numba import njit
-from scipy.optimize import brentq
 
 from simcore.integrator import integrate
+from simcore.integrator import stability as _stability
 from simcore.integrator.explicit import (
     EXPLICIT_TABLEAUS,
     _all_finite,
@@ -44,6 +44,7 @@ from simcore.integrator.explicit import (
     _stage_state,
     _step_error,
 )
+from simcore.integrator.stability import numerical_jacobian, perturbations
 from simcore.integrator.tableau import DP54_A, DP54_B
 from simcore.kernels import layout as L
 from simcore.kernels.events import bearing_post_step, new_work, work_size
@@ -235,68 +236,20 @@ def rhs_breakdown(t: float, y: np.ndarray, params: np.ndarray, repeat: int = 200
 
 
 def stability_polynomial(a: np.ndarray = DP54_A, b: np.ndarray = DP54_B) -> np.ndarray:
-    """Coefficients c_0..c_s [-] of the stability function R(z) = Σ c_k z^k of the explicit
-    Runge-Kutta method (a, b): c_0 = 1, c_k = bᵀ A^(k-1) 1."""
-    s = b.shape[0]
-    coeffs = [1.0]
-    v = np.ones(s)
-    for _ in range(s):
-        coeffs.append(float(b @ v))
-        v = a @ v
-    return np.trim_zeros(np.array(coeffs), "b")
+    """:func:`simcore.integrator.stability.stability_polynomial`, Dormand-Prince's by default."""
+    return _stability.stability_polynomial(a, b)
 
 
 def stability_limit(angle_rad: float, coefficients: np.ndarray | None = None,
                     r_max: float = 10.0) -> float:
-    """Largest r [-] such that |R(ρ·e^{iθ})| ≤ 1 for every ρ in (0, r]: the stability limit
-    h·|λ| of an eigenvalue λ at angle θ = arg λ (π: the negative real axis, π/2: the imaginary
-    axis). 0 in the open right half-plane; ``r_max`` if the ray never leaves the region."""
-    c = stability_polynomial() if coefficients is None else np.asarray(coefficients)
-    if math.cos(angle_rad) > 1e-12:
-        return 0.0
-    e = complex(math.cos(angle_rad), math.sin(angle_rad))
-
-    def excess(r):
-        return abs(np.polyval(c[::-1], r * e)) - 1.0
-
-    grid = np.linspace(0.0, r_max, 20001)[1:]
-    values = np.abs(np.polyval(c[::-1], grid * e)) - 1.0
-    out = np.nonzero(values > 1e-12)[0]
-    if not out.size:
-        return r_max
-    k = out[0]
-    if k == 0:
-        return float(grid[0])
-    return float(brentq(excess, grid[k - 1], grid[k], xtol=1e-12))
+    """:func:`simcore.integrator.stability.stability_limit`, Dormand-Prince's by default."""
+    c = stability_polynomial() if coefficients is None else coefficients
+    return _stability.stability_limit(angle_rad, c, r_max)
 
 
 # ---------------------------------------------------------------------------------------------
 # Jacobian and eigenvalues
 # ---------------------------------------------------------------------------------------------
-
-
-def perturbations(y: np.ndarray, typical: np.ndarray) -> np.ndarray:
-    """Central-difference steps [state units]: ε^(1/3)·max(|y_i|, typical_i), ε the float64
-    epsilon, rounded so that y_i ± h_i are exact."""
-    h = np.finfo(float).eps ** (1.0 / 3.0) * np.maximum(np.abs(y), typical)
-    return (y + h) - y
-
-
-def numerical_jacobian(f, y: np.ndarray, steps: np.ndarray) -> np.ndarray:
-    """Central-difference Jacobian ∂f/∂y of ``f(y) -> ndarray`` at ``y``, column j from
-    (f(y + h_j e_j) - f(y - h_j e_j)) / (2 h_j) [1/s for an ODE's right-hand side]."""
-    n = y.shape[0]
-    jac = np.empty((n, n))
-    yp = np.array(y, dtype=np.float64, copy=True)
-    for j in range(n):
-        yj = yp[j]
-        yp[j] = yj + steps[j]
-        fp = np.array(f(yp), copy=True)
-        yp[j] = yj - steps[j]
-        fm = np.array(f(yp), copy=True)
-        yp[j] = yj
-        jac[:, j] = (fp - fm) / (2.0 * steps[j])
-    return jac
 
 
 def state_blocks(balls: int, filtered_channels: int) -> list[tuple[str, np.ndarray]]:

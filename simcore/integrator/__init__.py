@@ -43,6 +43,8 @@ Modules
   :mod:`.tableau` (allocation-free loop; caching explained there);
 - :mod:`.rosenbrock`: the Rosenbrock-W kernel; :mod:`.blocks` its block-diagonal T and W
   (forward-difference blocks by colour groups, small LU);
+- :mod:`.stability`: the pairs' stability polynomials and limits, and the choice of a pair
+  from a Jacobian's spectrum (NumPy, not jitted);
 - :mod:`.api`: :func:`integrate`, the validating public wrapper, and its result.
 
 Everything also runs as plain Python with ``NUMBA_DISABLE_JIT=1`` (slowly).

@@ -1,0 +1,85 @@
+"""``simulate(method="auto")``: the explicit pair chosen from the bearing's spectrum at its start.
+
+The model's step is stability-bound at the default tolerance (docs/model.md §6): by the balls'
+contact modes (oscillatory, 40-65 kHz) or by the traction's real eigenvalue (one ball's spin
+relaxing to rolling, which grows with the contact load over u_sat). Which bound is the tighter
+one changes from record to record (with the load, the traction law and the bearing), and the
+pairs differ in where they reach furthest per rhs call: rk3x along the contact modes' rays,
+a pair with a longer real interval on the real axis. :func:`select_method` takes the
+central-difference Jacobian of the right-hand side at the run's start state (the quasi-static
+solution), its eigenvalues, and :func:`simcore.integrator.stability.choose_explicit_method`.
+
+Cost: 2·n right-hand-side calls and an n × n eigenvalue problem (n ≈ 150 states for a 9-ball
+bearing with one channel: about 10 ms), against the 10⁵ steps of a one-second record.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from simcore.integrator.explicit import EXPLICIT_TABLEAUS
+from simcore.integrator.stability import (
+    choose_explicit_method,
+    numerical_jacobian,
+    perturbations,
+)
+from simcore.kernels.events import new_work
+from simcore.kernels.rhs import bearing_rhs
+
+#: The method name that asks :func:`simcore.simulate.simulate` to choose.
+AUTO_METHOD = "auto"
+
+
+@dataclass(frozen=True)
+class MethodChoice:
+    """What :func:`select_method` chose, and from what.
+
+    Attributes
+    ----------
+    method : str
+        The chosen explicit pair.
+    step_per_call_s : dict
+        Each candidate's largest stable step per rhs call over the start state's spectrum [s].
+    eigenvalues : ndarray of complex
+        The Jacobian's eigenvalues at the start state [1/s].
+    """
+
+    method: str
+    step_per_call_s: dict
+    eigenvalues: np.ndarray
+
+
+def select_method(params: np.ndarray, y0: np.ndarray, atol: np.ndarray, rtol: float,
+                  default: str, t0: float = 0.0) -> MethodChoice:
+    """The explicit pair for a run from ``y0`` (see the module docstring).
+
+    Parameters
+    ----------
+    params : ndarray
+        The run's parameter vector (:func:`simcore.model.build_parameters`).
+    y0 : ndarray
+        Its start state.
+    atol : ndarray
+        Its absolute tolerances [state units]; with ``rtol`` they size the difference steps.
+    rtol : float
+        Its relative tolerance [-].
+    default : str
+        The pair kept unless another reaches :data:`~simcore.integrator.stability.SWITCH_MARGIN`
+        times further per call.
+    t0 : float
+        Time of ``y0`` [s].
+    """
+    work = new_work(64)
+    dydt = np.zeros_like(y0)
+
+    def f(state):
+        bearing_rhs(t0, state, params, work, dydt)
+        return dydt
+
+    jac = numerical_jacobian(f, np.asarray(y0, dtype=np.float64),
+                             perturbations(y0, atol / rtol))
+    eigenvalues = np.linalg.eigvals(jac)
+    method, per_call = choose_explicit_method(eigenvalues, EXPLICIT_TABLEAUS, default)
+    return MethodChoice(method, per_call, eigenvalues)

@@ -1,0 +1,130 @@
+"""The explicit pairs' stable steps over a spectrum, and ``simulate(method="auto")``.
+
+Closed forms: Bogacki-Shampine's real-axis limit is the real root of 1 - x + x²/2 - x³/6 = -1
+(2.5127, every 3-stage order-3 method), rk3x's the root of x³ - 7x² + 21x - 42 = 0 (4.3963,
+tests/test_rk3x.py), RK4's imaginary-axis limit 2√2 (Hairer & Wanner II, Sect. IV.2).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from simcore.bearing import load_bearing
+from simcore.integrator.explicit import EXPLICIT_TABLEAUS
+from simcore.integrator.stability import (
+    SWITCH_MARGIN,
+    bounding_eigenvalues,
+    choose_explicit_method,
+    stability_limit,
+    stability_polynomial,
+    step_limit,
+)
+from simcore.model import ModelOptions, OperatingPoint
+from simcore.simulate import simulate
+
+RK4_A = np.array([[0, 0, 0, 0], [0.5, 0, 0, 0], [0, 0.5, 0, 0], [0, 0, 1, 0]], dtype=float)
+RK4_B = np.array([1, 2, 2, 1], dtype=float) / 6.0
+#: RK4 written as an FSAL pair's rows (its 4 stages and a last row of its weights): RK4's
+#: stability polynomial, counted as 4 calls a step.
+RK4_A_FSAL = np.zeros((5, 5))
+RK4_A_FSAL[:4, :4] = RK4_A
+RK4_A_FSAL[4, :4] = RK4_B
+
+
+def _poly(name):
+    a = EXPLICIT_TABLEAUS[name].a
+    return stability_polynomial(a, a[-1])
+
+
+def _real_root(coefficients):
+    roots = np.roots(coefficients)
+    return float(roots[np.abs(roots.imag) < 1e-9].real.max())
+
+
+def test_step_limit_on_one_eigenvalue_is_the_closed_form_limit_over_its_magnitude():
+    """A real eigenvalue: the real-axis limit / |λ| (relative 1e-6: the bisection's 1e-9 and
+    the closed form's root to machine precision); an imaginary one with RK4: 2√2/|λ|."""
+    lam = -3.0e5
+    rk23 = _real_root([-1.0 / 6.0, 0.5, -1.0, 2.0])  # 1 - x + x²/2 - x³/6 = -1
+    rk3x = _real_root([1.0, -7.0, 21.0, -42.0])
+    assert step_limit(np.array([lam]), _poly("rk23")) == pytest.approx(rk23 / 3e5, rel=1e-6)
+    assert step_limit(np.array([lam]), _poly("rk3x")) == pytest.approx(rk3x / 3e5, rel=1e-6)
+    rk4 = stability_polynomial(RK4_A, RK4_B)
+    assert step_limit(np.array([2.0e5j, -2.0e5j]), rk4) == pytest.approx(
+        2.0 * math.sqrt(2.0) / 2e5, rel=1e-6)
+
+
+def test_step_limit_of_a_spectrum_is_the_smallest_ray_limit():
+    """Over several eigenvalues the limit is the smallest of each one's ray limit (each from
+    stability_limit's own scan and root; relative 1e-6)."""
+    rng = np.random.default_rng(7)
+    angles = rng.uniform(0.55 * math.pi, math.pi, 12)
+    mags = 10.0 ** rng.uniform(4.0, 6.0, 12)
+    lam = mags * np.exp(1j * angles)
+    for name in ("rk23", "rk3x", "dopri5"):
+        c = _poly(name)
+        expected = min(stability_limit(th, c) / m for th, m in zip(angles, mags, strict=True))
+        assert step_limit(lam, c) == pytest.approx(expected, rel=1e-6), name
+
+
+def test_bounding_eigenvalues_leave_out_growth_and_small_ones():
+    lam = np.array([-1e5, 2e4, -10.0, 1e5j, -3e4 + 1e5j])
+    np.testing.assert_array_equal(bounding_eigenvalues(lam), np.array([-1e5, -3e4 + 1e5j]))
+
+
+def test_choice_takes_the_largest_step_per_call_with_a_margin_for_the_default():
+    """On the real axis rk3x reaches 4.3963/4 = 1.10 per call, rk23 2.5127/3 = 0.84,
+    Dormand-Prince 3.3066/6 = 0.55: rk3x is chosen even with rk23 as the default. On the
+    imaginary axis RK4 (2√2/4 per call) against rk23 (√3/3): 1.22 times further, beyond the
+    10% margin, so RK4 is chosen; on a contact mode's ray rk3x is within the margin of rk23
+    and the default stays."""
+    lam = np.array([-4e5])
+    name, per_call = choose_explicit_method(lam, EXPLICIT_TABLEAUS, default="rk23")
+    assert name == "rk3x"
+    assert per_call["rk3x"] / per_call["rk23"] == pytest.approx(
+        (_real_root([1.0, -7.0, 21.0, -42.0]) / 4) / (_real_root([-1 / 6, 0.5, -1.0, 2.0]) / 3),
+        rel=1e-6)
+    candidates = {"rk23": EXPLICIT_TABLEAUS["rk23"], "rk4": (RK4_A_FSAL,)}
+    # (Re λ = -1 /s: a mode just inside the left half-plane, as bounding_eigenvalues wants)
+    name, per_call = choose_explicit_method(np.array([-1.0 + 1e5j, -1.0 - 1e5j]), candidates,
+                                            "rk23")
+    assert name == "rk4"
+    # rel 1e-4: the rays lie 1e-5 rad off the imaginary axis, which moves the two limits
+    # (measured: the ratio 3.3e-5 from the axis' closed forms).
+    assert per_call["rk4"] / per_call["rk23"] == pytest.approx(
+        (2.0 * math.sqrt(2.0) / 4) / (math.sqrt(3.0) / 3), rel=1e-4)
+    # rk3x on the contact modes' rays is within a few % of rk23 per call: the default stays.
+    ray = 2.8e5 * np.exp(1j * math.radians(100.0))
+    name, per_call = choose_explicit_method(np.array([ray, ray.conjugate()]),
+                                            EXPLICIT_TABLEAUS, "rk23")
+    assert per_call["rk3x"] < SWITCH_MARGIN * per_call["rk23"]
+    assert name == "rk23"
+    with pytest.raises(KeyError, match="rk45"):
+        choose_explicit_method(lam, EXPLICIT_TABLEAUS, "rk45")
+
+
+def test_auto_picks_a_pair_whose_predicted_step_is_the_one_taken():
+    """``simulate(method="auto")`` on the 6205 at 400 and 700 N (the CWRU presets' traction law,
+    u_sat = 0.1 m/s): the chosen pair runs (``result.method``), and its predicted stable step
+    (per call times the calls a step) matches the mean accepted step of the run within 15% (the
+    controller works at a safety factor below the limit, and the limit is taken at the start
+    state). The traction's real eigenvalue grows with the load, so the step shrinks with it."""
+    bearing = load_bearing("cwru_6205_de")
+    steps = []
+    for load in (400.0, 700.0):
+        r = simulate(bearing, OperatingPoint(1797.0, 0.0, load), duration_s=0.01, settle_s=0.0,
+                     fs_hz=12000.0, channels=("housing_z_accel",),
+                     options=ModelOptions(traction_saturation_speed_m_s=0.1), method="auto")
+        assert r.method_choice is not None and r.method == r.method_choice.method
+        calls = EXPLICIT_TABLEAUS[r.method].a.shape[0] - 1
+        predicted = r.method_choice.step_per_call_s[r.method] * calls
+        taken = r.simulated_s / r.steps
+        assert taken == pytest.approx(predicted, rel=0.15), (load, taken, predicted)
+        steps.append(taken)
+    assert steps[1] < steps[0]
+    plain = simulate(bearing, OperatingPoint(1797.0, 0.0, 400.0), duration_s=0.002,
+                     settle_s=0.0, fs_hz=12000.0, channels=("housing_z_accel",))
+    assert plain.method_choice is None and plain.method == "rk3x"
