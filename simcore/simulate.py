@@ -66,7 +66,8 @@ DEFAULT_RTOL = 1e-4
 #: well as Bogacki-Shampine 3(2) (``"rk23"``, the default before it), or by the traction's real
 #: eigenvalue, where it reaches 1.3 times further (docs/model.md §6, "rk3x"). Dormand-Prince
 #: stays the reference (``simcore bench``) and the better choice at tight tolerances (rtol
-#: below about 1e-6).
+#: below about 1e-6). ``"rk3x5"``, the 5-call pair with a real interval of 7.86, is for the
+#: heavy presets, whose step one ball's traction eigenvalue bounds (docs/model.md §6, "rk3x5").
 DEFAULT_METHOD = "rk3x"
 #: Smallest load dip, as a share of the contact's load before the defect came under it, of a
 #: defect contact counted as a strike [-]. Measured on the 6205 at 1797 rpm and 400 N: a healthy
@@ -287,6 +288,10 @@ def simulate(bearing: Bearing, operating: OperatingPoint, *, duration_s: float,
         The inner ring's speed Ω(τ), τ = t - settle_s (docs/model.md §2.1); constant at
         ``operating.speed_rpm`` by default. It must start at ``operating.speed_rpm``, the speed
         of the quasi-static start and of the settling time.
+    method : str
+        The integration method, one of ``simcore.integrator.METHODS`` (default rk3x):
+        ``"rk3x"``, ``"rk3x5"`` (the heavy presets'), ``"rk23"``, ``"dopri5"`` (the reference)
+        or ``"ros34pw2"``.
 
     Returns
     -------

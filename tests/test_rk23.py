@@ -17,6 +17,7 @@ from method_agreement import assert_bearing_agrees_with_dormand_prince
 from order3_checks import (
     assert_adaptive_accuracy_and_fsal_count,
     assert_fixed_step_order_3,
+    assert_hermite_dense_output,
     assert_one_step_matches,
 )
 from oscillator import run_osc
@@ -113,17 +114,7 @@ def test_dense_output_order_conditions_for_every_theta():
     p_exact = [[F(1), F(-4, 3), F(5, 9)], [F(0), F(1), F(-2, 3)], [F(0), F(4, 3), F(-8, 9)],
                [F(0), F(-1), F(1)]]
     np.testing.assert_array_equal(BS32_P, np.array(p_exact, dtype=float))
-    for theta in (F(0), F(1, 7), F(1, 3), F(1, 2), F(5, 6), F(1)):
-        bt = [sum(p_exact[i][m] * theta ** (m + 1) for m in range(3)) for i in range(4)]
-        assert sum(bt) == theta
-        assert sum(bt[i] * C_EXACT[i] for i in range(4)) == theta ** 2 / 2
-        assert sum(bt[i] * C_EXACT[i] ** 2 for i in range(4)) == theta ** 3 / 3
-        assert sum(bt[i] * A_EXACT[i][j] * C_EXACT[j]
-                   for i in range(4) for j in range(4)) == theta ** 3 / 6
-        if theta == 1:
-            assert bt == B_EXACT
-        if theta == 0:
-            assert all(v == 0 for v in bt)
+    assert_hermite_dense_output(p_exact, A_EXACT, B_EXACT, C_EXACT)
 
 
 def test_stability_polynomial_and_limits():

@@ -18,15 +18,19 @@ from fractions import Fraction
 import numpy as np
 import pytest
 from method_agreement import assert_bearing_agrees_with_dormand_prince
-from numba import njit
 from order3_checks import (
     assert_adaptive_accuracy_and_fsal_count,
     assert_fixed_step_order_3,
+    assert_hermite_dense_output,
     assert_one_step_matches,
+    fixed_step_decay,
+    numpy_twin,
+    order_residuals,
+    ray_boundary,
+    stability_coefficients,
 )
 from oscillator import run_osc
 
-from simcore.integrator import integrate
 from simcore.integrator.controller import RK3X_ERROR_EXPONENT
 from simcore.integrator.explicit import EXPLICIT_TABLEAUS
 from simcore.integrator.tableau import (
@@ -54,16 +58,6 @@ C_EXACT = [F(0), F(1, 3), F(2, 3), F(1), F(1)]
 C4 = F(1, 42)  # the stability polynomial's z⁴ coefficient
 
 
-def _dot(u, v):
-    return sum(x * y for x, y in zip(u, v, strict=True))
-
-
-def _mat_vec(a, v):
-    return [_dot(row, v) for row in a]
-
-
-
-
 # ---------------------------------------------------------------------------------------------
 # Tableau
 # ---------------------------------------------------------------------------------------------
@@ -84,23 +78,8 @@ def test_tableau_floats_are_the_exact_fractions():
 
 
 def _residuals(b, order):
-    """Residuals of the order conditions up to ``order`` (Hairer, Nørsett & Wanner I, Table
-    II.2.1), for the weights b on this tableau's A and c."""
-    c, a = C_EXACT, A_EXACT
-    ac = _mat_vec(a, c)
-    c2 = [x * x for x in c]
-    res = {"b": sum(b) - 1}
-    if order >= 2:
-        res["bc"] = _dot(b, c) - F(1, 2)
-    if order >= 3:
-        res["bc2"] = _dot(b, c2) - F(1, 3)
-        res["bac"] = _dot(b, ac) - F(1, 6)
-    if order >= 4:
-        res["bc3"] = _dot(b, [x ** 3 for x in c]) - F(1, 4)
-        res["bcac"] = _dot(b, [c[i] * ac[i] for i in range(S)]) - F(1, 8)
-        res["bac2"] = _dot(b, _mat_vec(a, c2)) - F(1, 12)
-        res["baac"] = _dot(b, _mat_vec(a, ac)) - F(1, 24)
-    return res
+    """Residuals of the order conditions up to ``order`` for the weights b on this tableau."""
+    return order_residuals(A_EXACT, C_EXACT, b, order)
 
 
 def test_order_conditions_exact():
@@ -123,23 +102,7 @@ def test_order_conditions_exact():
 def test_stability_polynomial_coefficients_exact():
     """R(z) = Σ_k (b^T A^(k-1) 1) z^k: 1, 1, 1/2, 1/6 (order 3) and c₄ = 1/42; A is
     nilpotent of index 4 on the first four stages, so there is no z⁵ term."""
-    ones = [F(1)] * S
-    coef = [F(1)]
-    v = ones
-    for _ in range(5):
-        coef.append(_dot(B_EXACT, v))
-        v = _mat_vec(A_EXACT, v)
-    assert coef == [1, 1, F(1, 2), F(1, 6), C4, 0]
-
-
-def _boundary(coefficients, angle, r_max=10.0, n=200001):
-    """Largest r with |R(r·e^{i·angle})| <= 1 on the whole ray up to it (a scan, independent
-    of simcore.apps.profile's root search)."""
-    r = np.linspace(1e-6, r_max, n)
-    z = r * np.exp(1j * angle)
-    mag = np.abs(np.polyval(coefficients[::-1], z))
-    bad = np.nonzero(mag > 1.0 + 1e-12)[0]
-    return r[bad[0] - 1] if bad.size else r_max
+    assert stability_coefficients(A_EXACT, B_EXACT, 5) == [1, 1, F(1, 2), F(1, 6), C4, 0]
 
 
 def test_stability_limits_extend_the_real_axis():
@@ -155,17 +118,17 @@ def test_stability_limits_extend_the_real_axis():
     np.testing.assert_allclose(c, [1.0, 1.0, 0.5, 1.0 / 6.0, 1.0 / 42.0], rtol=1e-14,
                                atol=1e-16)
     bs = np.array([1.0, 1.0, 0.5, 1.0 / 6.0])
-    real = _boundary(c, math.pi)
+    real = ray_boundary(c, math.pi)
     # The real-axis limit is where R(-x) returns to +1 (R(-x) = -1 has no real root): x = 0 or
     # x³ - 7x² + 21x - 42 = 0, whose real root is 4.3963.
     x = float(np.real([r for r in np.roots([1.0, -7.0, 21.0, -42.0]) if abs(r.imag) < 1e-9][0]))
     assert x == pytest.approx(4.3963, abs=1e-4)
     assert real == pytest.approx(x, abs=1e-3)
     assert prof.stability_limit(math.pi, c) == pytest.approx(real, abs=1e-3)
-    assert real / 4 > 1.3 * _boundary(bs, math.pi) / 3
+    assert real / 4 > 1.3 * ray_boundary(bs, math.pi) / 3
     for deg in (94.5, 98.0, 102.7):
         ang = math.radians(deg)
-        assert _boundary(c, ang) / 4 > 0.92 * _boundary(bs, ang) / 3, deg
+        assert ray_boundary(c, ang) / 4 > 0.92 * ray_boundary(bs, ang) / 3, deg
 
 
 def test_dense_output_order_conditions_for_every_theta():
@@ -174,17 +137,7 @@ def test_dense_output_order_conditions_for_every_theta():
     p_exact = [[F(1), F(-13, 8), F(3, 4)], [F(0), F(9, 8), F(-3, 4)],
                [F(0), F(9, 8), F(-3, 4)], [F(0), F(3, 8), F(-1, 4)], [F(0), F(-1), F(1)]]
     np.testing.assert_array_equal(RK3X_P, np.array(p_exact, dtype=float))
-    ac = _mat_vec(A_EXACT, C_EXACT)
-    for theta in (F(0), F(1, 7), F(1, 3), F(1, 2), F(5, 6), F(1)):
-        bt = [sum(p_exact[i][m] * theta ** (m + 1) for m in range(3)) for i in range(S)]
-        assert sum(bt) == theta
-        assert _dot(bt, C_EXACT) == theta ** 2 / 2
-        assert _dot(bt, [x * x for x in C_EXACT]) == theta ** 3 / 3
-        assert _dot(bt, ac) == theta ** 3 / 6
-        if theta == 1:
-            assert bt == B_EXACT
-        if theta == 0:
-            assert all(v == 0 for v in bt)
+    assert_hermite_dense_output(p_exact, A_EXACT, B_EXACT, C_EXACT)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -195,19 +148,8 @@ def test_fixed_step_global_convergence_order_3():
     assert_fixed_step_order_3("rk3x")
 
 
-def _numpy_step(f, t, y, h):
-    """One step in NumPy from the exact fractions above (not the module's floats)."""
-    a = np.array(A_EXACT, dtype=float)
-    c = np.array(C_EXACT, dtype=float)
-    k = np.zeros((S, y.size))
-    k[0] = f(t, y)
-    for s in range(1, S - 1):
-        k[s] = f(t + c[s] * h, y + h * (a[s, :s] @ k[:s]))
-    return y + h * (a[S - 1, :S - 1] @ k[:S - 1])
-
-
 def test_one_step_matches_a_numpy_twin():
-    assert_one_step_matches("rk3x", _numpy_step, calls_per_step=4)
+    assert_one_step_matches("rk3x", numpy_twin(A_EXACT, C_EXACT), calls_per_step=4)
 
 
 def test_adaptive_accuracy_and_fsal_count():
@@ -218,16 +160,7 @@ def test_stiff_real_decay_is_stable_where_rk23_is_not():
     """y' = λy with λ = -1e5 1/s at fixed h = 4e-5 s (hλ = -4.0): inside rk3x's real interval
     (4.40), outside rk23's (2.51). Over 50 steps rk3x decays as |R(-4)|^50 (|R(-4)| = 3/7),
     rk23 grows (|R(-4)| = 17/3)."""
-    @njit
-    def decay(t, y, params, work, dydt):
-        dydt[0] = params[0] * y[0]
-
-    out = {}
-    for method in ("rk3x", "rk23"):
-        r = integrate(decay, np.array([1.0]), (0.0, 50 * 4e-5), rtol=1e-3, atol=1.0,
-                      fs_out_hz=1.0 / 4e-5, params=np.array([-1e5]), fixed_step=True,
-                      h0=4e-5, method=method)
-        out[method] = abs(r.y[0])
+    out = {method: fixed_step_decay(method, -1e5, 4e-5, 50) for method in ("rk3x", "rk23")}
     r4 = abs(1 - 4 + 16 / 2 - 64 / 6 + 256 / 42)
     assert r4 == pytest.approx(3 / 7, rel=1e-12)
     assert out["rk3x"] == pytest.approx(r4 ** 50, rel=1e-9)

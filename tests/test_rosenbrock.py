@@ -295,7 +295,7 @@ _GOOD = dict(y0=np.array([1.0, 0.0, 0.0]), t_span=(0.0, 1.0), rtol=1e-6, atol=1e
 
 
 @pytest.mark.parametrize("bad, match", [
-    ({"method": "rk4"}, "method: must be one of dopri5, rk23, rk3x, ros34pw2"),
+    ({"method": "rk4"}, "method: must be one of dopri5, rk23, rk3x, rk3x5, ros34pw2"),
     ({"method": "dopri5", "stiff_blocks": [[0]]}, "only the implicit method"),
     ({"method": "ros34pw2", "stiff_blocks": [[0, 3]]}, r"stiff_blocks\[0\]: state indices"),
     ({"method": "ros34pw2", "stiff_blocks": [[]]}, r"stiff_blocks\[0\]: must name"),

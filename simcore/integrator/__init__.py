@@ -1,6 +1,7 @@
 """The adaptive integrators of the dynamic model, jitted with numba: explicit Dormand-Prince 5(4)
 (the reference), Bogacki-Shampine 3(2) (``"rk23"``) and the extended-stability 3(2) pair RK3X
-(``"rk3x"``, the bearing model's default), and the Rosenbrock-W method ROS34PW2,
+(``"rk3x"``, the bearing model's default), its 6-stage sibling RK3X5 (``"rk3x5"``, for the
+heavy presets), and the Rosenbrock-W method ROS34PW2,
 linearly implicit in blocks of states the model names (:mod:`.rosenbrock`).
 
 Solves ``y' = f(t, y)`` for a few hundred float64 states. The explicit methods are embedded
@@ -11,7 +12,9 @@ step, with the free 4th-order continuous extension (Hairer, Nørsett & Wanner, *
 Ordinary Differential Equations I*, 2nd ed. 1993, Sect. II.6, and Hairer's ``DOPRI5``), and
 Bogacki & Shampine (1989) RK3(2), 4 stages, 3 rhs calls a step, with its cubic Hermite dense
 output (MATLAB's ``ode23``, scipy's ``RK23``), and RK3X, 5 stages, 4 rhs calls a step, order 3
-with a real stability interval of 4.40 (:mod:`.tableau`), cubic Hermite dense output. Samples
+with a real stability interval of 4.40 (:mod:`.tableau`), cubic Hermite dense output, and
+RK3X5, 6 stages, 5 rhs calls a step, order 3 with a real stability interval of 7.86, the same
+dense output. Samples
 are produced on a uniform output grid.
 
 Kernel interface

@@ -24,10 +24,11 @@ from simcore.jit import cached_njit
 DEFAULT_MAX_STEPS = 10_000_000
 """Default bound on the number of attempted (accepted + rejected) steps [-]."""
 
-METHODS = ("dopri5", "rk23", "rk3x", "ros34pw2")
+METHODS = ("dopri5", "rk23", "rk3x", "rk3x5", "ros34pw2")
 """The integration methods: ``"dopri5"``, explicit Dormand-Prince 5(4), ``"rk23"``, explicit
-Bogacki-Shampine 3(2), and ``"rk3x"``, the explicit 3(2) pair with an extended real stability
-interval (all :mod:`simcore.integrator.explicit`), and ``"ros34pw2"``,
+Bogacki-Shampine 3(2), ``"rk3x"``, the explicit 3(2) pair with an extended real stability
+interval, and ``"rk3x5"``, its 5-call sibling with a longer real interval for the heavy presets
+(all :mod:`simcore.integrator.explicit`), and ``"ros34pw2"``,
 the Rosenbrock-W method of Rang & Angermann (2005), linearly implicit in the stiff blocks
 (:mod:`simcore.integrator.rosenbrock`)."""
 

@@ -21,6 +21,7 @@ import numpy as np
 from simcore.integrator.tableau import (
     BS32_ERROR_ORDER,
     DP54_ERROR_ORDER,
+    RK3X5_ERROR_ORDER,
     RK3X_ERROR_ORDER,
     ROS34PW2_ERROR_ORDER,
 )
@@ -104,6 +105,17 @@ also sets a cautious target where the error binds. Chosen by rhs calls (determin
 0.06) 2.267e5, (0.15, 0.06) 2.315e5, (0.15, 0.07) 2.268e5, (0.17, 0.07) 2.379e5, against
 rk23's 2.592e5. rk23's (0.2, 0.08) rejected 18-946 steps a case on six of the seven bench
 cases."""
+
+# --- RK3X5: the same construction for the 5-call pair of the heavy presets ----------------
+
+RK3X5_ERROR_EXPONENT = 1.0 / (RK3X5_ERROR_ORDER + 1)
+"""1/3: the error estimate is O(h^3) (local error of the 2nd-order embedded solution) [-]."""
+
+RK3X5_PI_BETA2 = 0.06
+"""PI controller of rk3x5: exponent on the previous accepted error norm [-] (rk3x's)."""
+
+RK3X5_PI_BETA1 = 0.13
+"""PI controller of rk3x5: exponent on the current error norm [-] (rk3x's)."""
 
 # --- The Rosenbrock-W method (ROS34PW2): the same PI controller on its error order ----------
 

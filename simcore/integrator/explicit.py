@@ -3,7 +3,7 @@
 One kernel for every explicit embedded pair with the FSAL property ("first same as last": the
 last stage is f at the new solution, reused as the next step's first), its tableau passed as
 arrays (:class:`ExplicitTableau`, :data:`EXPLICIT_TABLEAUS`): Dormand & Prince 5(4),
-Bogacki & Shampine 3(2) and RK3X (:mod:`simcore.integrator.tableau`), each with its own
+Bogacki & Shampine 3(2), RK3X and RK3X5 (:mod:`simcore.integrator.tableau`), each with its own
 step-size controller constants (:mod:`simcore.integrator.controller`).
 
 Allocates its work arrays once, then runs an allocation-free loop (see :mod:`simcore.integrator`
@@ -30,6 +30,9 @@ from simcore.integrator.controller import (
     PI_BETA1,
     PI_BETA2,
     PI_ERR_PREV_FLOOR,
+    RK3X5_ERROR_EXPONENT,
+    RK3X5_PI_BETA1,
+    RK3X5_PI_BETA2,
     RK3X_ERROR_EXPONENT,
     RK3X_PI_BETA1,
     RK3X_PI_BETA2,
@@ -57,6 +60,10 @@ from simcore.integrator.tableau import (
     DP54_C,
     DP54_E,
     DP54_P,
+    RK3X5_A,
+    RK3X5_C,
+    RK3X5_E,
+    RK3X5_P,
     RK3X_A,
     RK3X_C,
     RK3X_E,
@@ -101,6 +108,8 @@ EXPLICIT_TABLEAUS = {
                             RK23_PI_BETA2),
     "rk3x": ExplicitTableau(RK3X_A, RK3X_C, RK3X_E, RK3X_P, RK3X_ERROR_EXPONENT, RK3X_PI_BETA1,
                             RK3X_PI_BETA2),
+    "rk3x5": ExplicitTableau(RK3X5_A, RK3X5_C, RK3X5_E, RK3X5_P, RK3X5_ERROR_EXPONENT,
+                             RK3X5_PI_BETA1, RK3X5_PI_BETA2),
 }
 
 

@@ -1,11 +1,12 @@
 """The integrators' tableaus: Dormand & Prince (1980) RK5(4)7M, Bogacki & Shampine (1989)
-RK3(2) and RK3X (a 4-stage order-3 pair with an extended real stability interval, built for
-the bearing model) with their dense output, and the Rosenbrock-W method ROS34PW2 of Rang &
+RK3(2), RK3X (a 4-stage order-3 pair with an extended real stability interval, built for
+the bearing model) and RK3X5 (its 5-stage sibling with a longer real interval, for the heavy
+presets) with their dense output, and the Rosenbrock-W method ROS34PW2 of Rang &
 Angermann (2005).
 
 Module constants, read-only, checked against their order conditions in
-``tests/test_integrator.py``, ``tests/test_rk23.py``, ``tests/test_rk3x.py`` and
-``tests/test_rosenbrock.py``.
+``tests/test_integrator.py``, ``tests/test_rk23.py``, ``tests/test_rk3x.py``,
+``tests/test_rk3x5.py`` and ``tests/test_rosenbrock.py``.
 """
 
 from __future__ import annotations
@@ -210,6 +211,83 @@ RK3X_P = np.array(
 interpolant, ``b_i(θ) = (3θ² - 2θ³)·b_i`` plus ``θ - 2θ² + θ³`` for k_1 and ``θ³ - θ²`` for
 k_5."""
 
+# --- RK3X5: a 6-stage pair of order 3 with a long real stability interval ------------------
+# For the heavy presets (docs/model.md §6, "rk3x5"), whose step a large real eigenvalue (the
+# traction creep of one ball's rotation, -0.6e6 to -1.7e6 1/s) bounds. With five stages and an
+# FSAL sixth, R(z) = 1 + z + z²/2 + z³/6 + c₄·z⁴ + c₅·z⁵ with c₄ = b^T A³ 1 and c₅ = b^T A⁴ 1
+# free. Chosen on the Jacobians' eigenvalues at three paderborn_like and three xjtu_sy_like
+# record states (the largest stable step per rhs call against rk3x's, with the eigenvalues
+# also turned by ±2° off their rays, and the interior extrema of R on the negative real axis
+# kept below 0.9 in magnitude): c₄ = 3/100, c₅ = 1/512. Its real-axis limit is 7.862 (1.572
+# a call against rk3x's 4.396/4 = 1.099): R(-x) falls to -0.05 at x = 3.26, rises to 0.75
+# at 6.39 and ends where it reaches -1. Per call 1.43 times rk3x's step on both presets, 0.90
+# on ims_like (bound by the contact modes of its 16 balls there) and 1.03-1.43 on
+# cwru_like_12k.
+# Nodes and weights are Boole's rule's (c = 0, 1/4, 1/2, 3/4, 1; b = 7, 32, 12, 32, 7 over 90,
+# exact for quintics, so Σ b·c³ = 1/4 and Σ b·c⁴ = 1/5). With a21 = c2 and the row sums fixed,
+# six entries of A are left: a32 = 1/4 (chosen for small entries, max |a_ij| = 0.875, among
+# the rational a32 that keep the order-5 residuals at 0.015 or below), and a42, a43, a52, a53,
+# a54 solve the five conditions Σ b·a·c = 1/6 (order 3), Σ b·c·a·c = 1/8 and Σ b·a·c² = 1/12
+# (order 4, met), b^T A² c = c₄ and b₅·a54·a43·a32·c2 = c₅. The only order-4 condition it
+# misses is Σ b·a·a·c = 1/24 (it has c₄ = 3/100, the price of the longer interval). The 6th
+# stage is f(t + h, y_new) (FSAL). The embedded solution (order 2) copies rk3x's: the weight
+# 1/8 on the FSAL stage and BS32's residuals on the two order-3 conditions, Σ b*·c² - 1/3 =
+# 1/24 and Σ b*·a·c - 1/6 = 1/48; of the one-parameter family left, b*₅ = b₅ (error weight 0
+# on stage 5). The dense output is the cubic Hermite interpolant, as for BS32 and RK3X.
+
+RK3X5_N_STAGES = 6
+"""Number of stages (the 6th is f(t + h, y_new), reused as the next step's 1st: FSAL)."""
+
+RK3X5_ORDER = 3
+"""Order of the propagated solution (local extrapolation)."""
+
+RK3X5_ERROR_ORDER = 2
+"""Order of the embedded solution whose difference is the error estimate."""
+
+RK3X5_C = np.array([0.0, 1.0 / 4.0, 1.0 / 2.0, 3.0 / 4.0, 1.0, 1.0], dtype=np.float64)
+"""Stage nodes c_i [-] (fractions of the step): Boole's rule's, then the FSAL stage."""
+
+RK3X5_A = np.array(
+    [
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [1.0 / 4.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [1.0 / 4.0, 1.0 / 4.0, 0.0, 0.0, 0.0, 0.0],
+        [-195.0 / 1408.0, 63.0 / 704.0, 1125.0 / 1408.0, 0.0, 0.0, 0.0],
+        [5403.0 / 7700.0, 369.0 / 550.0, -963.0 / 1100.0, 88.0 / 175.0, 0.0, 0.0],
+        [7.0 / 90.0, 32.0 / 90.0, 12.0 / 90.0, 32.0 / 90.0, 7.0 / 90.0, 0.0],
+    ],
+    dtype=np.float64,
+)
+"""Runge-Kutta matrix a_ij [-], shape (6, 6), strictly lower triangular (each float the
+correctly rounded fraction)."""
+
+RK3X5_B = np.array([7.0 / 90.0, 32.0 / 90.0, 12.0 / 90.0, 32.0 / 90.0, 7.0 / 90.0, 0.0],
+                   dtype=np.float64)
+"""Weights b_i [-] of the 3rd-order solution (Boole's rule; the last row of A: FSAL)."""
+
+RK3X5_B2 = np.array([37.0 / 360.0, 22.0 / 45.0, -1.0 / 12.0, 13.0 / 45.0, 7.0 / 90.0,
+                     1.0 / 8.0], dtype=np.float64)
+"""Weights b*_i [-] of the embedded 2nd-order solution."""
+
+RK3X5_E = np.array([-1.0 / 40.0, -2.0 / 15.0, 13.0 / 60.0, 1.0 / 15.0, 0.0, -1.0 / 8.0],
+                   dtype=np.float64)
+"""Error weights e_i = b_i - b*_i [-]; the local error estimate is h * sum_i e_i k_i."""
+
+RK3X5_P = np.array(
+    [
+        [1.0, -53.0 / 30.0, 38.0 / 45.0],
+        [0.0, 16.0 / 15.0, -32.0 / 45.0],
+        [0.0, 2.0 / 5.0, -4.0 / 15.0],
+        [0.0, 16.0 / 15.0, -32.0 / 45.0],
+        [0.0, 7.0 / 30.0, -7.0 / 45.0],
+        [0.0, -1.0, 1.0],
+    ],
+    dtype=np.float64,
+)
+"""Dense-output coefficients [-], shape (6, 3), the form of :data:`BS32_P`: the cubic Hermite
+interpolant, ``b_i(θ) = (3θ² - 2θ³)·b_i`` plus ``θ - 2θ² + θ³`` for k_1 and ``θ³ - θ²`` for
+k_6."""
+
 # --- ROS34PW2 ------------------------------------------------------------------------------
 # Rang & Angermann, "New Rosenbrock W-methods of order 3 for partial differential algebraic
 # equations of index 1", BIT Numer. Math. 45 (2005) 761-787: 4 stages, order 3 for *any*
@@ -291,7 +369,8 @@ ROS34PW2_M_ERROR = (ROS34PW2_B - ROS34PW2_B_HAT) @ _GAMMA_INV
 del _GAMMA_INV
 
 for _arr in (DP54_A, DP54_B, DP54_B4, DP54_C, DP54_E, DP54_P, BS32_A, BS32_B, BS32_B2, BS32_C,
-             BS32_E, BS32_P, RK3X_A, RK3X_B, RK3X_B2, RK3X_C, RK3X_E, RK3X_P, ROS34PW2_ALPHA,
+             BS32_E, BS32_P, RK3X_A, RK3X_B, RK3X_B2, RK3X_C, RK3X_E, RK3X_P, RK3X5_A, RK3X5_B,
+             RK3X5_B2, RK3X5_C, RK3X5_E, RK3X5_P, ROS34PW2_ALPHA,
              ROS34PW2_GAMMA_IJ, ROS34PW2_B, ROS34PW2_B_HAT, ROS34PW2_C, ROS34PW2_A_T,
              ROS34PW2_C_T, ROS34PW2_M, ROS34PW2_M_ERROR):
     _arr.setflags(write=False)
