@@ -67,7 +67,8 @@ DEFAULT_RTOL = 1e-4
 #: well as Bogacki-Shampine 3(2) (``"rk23"``, the default before it), or by the traction's real
 #: eigenvalue, where it reaches 1.3 times further (docs/model.md §6, "rk3x"). Dormand-Prince
 #: stays the reference (``simcore bench``) and the better choice at tight tolerances (rtol
-#: below about 1e-6).
+#: below about 1e-6). ``"rk3x5"``, the 5-call pair with a real interval of 7.86, is for the
+#: heavy presets, whose step one ball's traction eigenvalue bounds (docs/model.md §6, "rk3x5").
 DEFAULT_METHOD = "rk3x"
 #: What ``method`` may name: an integrator method, or ``"auto"`` (:mod:`simcore.method_selection`:
 #: the explicit pair with the largest stable step per rhs call over the spectrum at the start,
@@ -298,8 +299,10 @@ def simulate(bearing: Bearing, operating: OperatingPoint, *, duration_s: float,
         ``operating.speed_rpm`` by default. It must start at ``operating.speed_rpm``, the speed
         of the quasi-static start and of the settling time.
     method : str
-        One of :data:`SIMULATE_METHODS`: an integrator method, or ``"auto"``, the explicit pair
-        chosen from the spectrum at the start (:mod:`simcore.method_selection`).
+        One of :data:`SIMULATE_METHODS` (default rk3x): an integrator method, ``"rk3x"``,
+        ``"rk3x5"`` (for traction-bound heavy loads), ``"rk23"``, ``"dopri5"`` (the reference)
+        or ``"ros34pw2"``, or ``"auto"``, the explicit pair chosen from the spectrum at the start
+        (:mod:`simcore.method_selection`).
 
     Returns
     -------
