@@ -43,16 +43,23 @@ from datagen.splits import (
 from datagen.tacho import TACHO_CHANNEL
 from simcore.bearing import MATERIAL_PARTS, Bearing, bearing_from_dict, load_bearing, preset_names
 from simcore.errors import InputError, check_number, short_repr, type_name
+from simcore.method_selection import AUTO_METHOD
 from simcore.model import (
     BALL_GRADES_LOT_VARIATION_M,
     TRACTION_LAWS,
     ModelOptions,
     ring_and_rotor_mass,
 )
-from simcore.simulate import CHANNEL_NAMES, DEFAULT_METHOD
+from simcore.simulate import CHANNEL_NAMES
 from simcore.simulate import SIMULATE_METHODS as METHODS
 
 _MODEL_DEFAULTS = ModelOptions()
+#: A dataset's integration method unless ``record.integration_method`` says otherwise: each
+#: record runs the explicit pair with the largest stable step per rhs call over the spectrum at
+#: its start (simcore.method_selection; rk3x unless another reaches 10% further). On
+#: cwru_like_12k the records above about 500 N run rk3x5, 1.07-1.30 times faster than with rk3x;
+#: paderborn_like and xjtu_sy_like run rk3x5 throughout, ims_like rk3x (docs/model.md §6).
+DEFAULT_INTEGRATION_METHOD = AUTO_METHOD
 #: Legal channel names: simcore's housing channels and the tacho (:mod:`datagen.tacho`).
 CHANNELS = (*CHANNEL_NAMES, TACHO_CHANNEL)
 #: Legal sample rates [Hz].
@@ -210,14 +217,14 @@ class RecordConfig:
         Output channels (:data:`CHANNELS`).
     integration_method : str
         The integrator's method (:data:`simcore.integrator.METHODS`; default
-        :data:`simcore.simulate.DEFAULT_METHOD`).
+        :data:`DEFAULT_INTEGRATION_METHOD`).
     """
 
     duration_s: float
     settle_s: float
     fs_hz: float
     channels: tuple[str, ...]
-    integration_method: str = DEFAULT_METHOD
+    integration_method: str = DEFAULT_INTEGRATION_METHOD
 
     @property
     def vibration_channels(self) -> tuple[str, ...]:
@@ -235,7 +242,7 @@ class RecordConfig:
         ids) from before the key existed."""
         out = {"duration_s": self.duration_s, "settle_s": self.settle_s, "fs_hz": self.fs_hz,
                "channels": list(self.channels)}
-        if self.integration_method != DEFAULT_METHOD:
+        if self.integration_method != DEFAULT_INTEGRATION_METHOD:
             out["integration_method"] = self.integration_method
         return out
 
@@ -552,7 +559,7 @@ def _parse_record(value: Any) -> RecordConfig:
         raise InputError(f"record.duration_s: gives no sample at fs_hz = {fs:g} "
                          f"(got {duration!r} s)")
     method = check_string("record.integration_method",
-                          table.get("integration_method", DEFAULT_METHOD), METHODS)
+                          table.get("integration_method", DEFAULT_INTEGRATION_METHOD), METHODS)
     return RecordConfig(duration, settle, fs, tuple(channels), method)
 
 

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from datagen.config import DatasetConfig
+from datagen.config import DEFAULT_INTEGRATION_METHOD, DatasetConfig
 from datagen.config_sensor import SensorConfig
 from datagen.config_speed import N_PROFILE_DRAWS
 from datagen.labels import FAULT_TYPES, label_sort_key, make_label
@@ -37,7 +37,7 @@ from simcore.defects import BallDefect, RaceSpall, pit_direction_on_track
 from simcore.errors import InputError
 from simcore.operating import SpeedProfile
 from simcore.quasistatic import QuasiStaticResult
-from simcore.simulate import DEFAULT_METHOD, STRIKE_MIN_DIP_FRACTION
+from simcore.simulate import STRIKE_MIN_DIP_FRACTION
 
 #: Uniforms drawn per record, whatever its class (slots 14-15 are reserved).
 N_DRAWS = 16
@@ -144,7 +144,7 @@ class RecordSpec:
     sequence_id: str = ""
     life_fraction: float | None = None
     rul_s: float | None = None
-    integration_method: str = DEFAULT_METHOD
+    integration_method: str = DEFAULT_INTEGRATION_METHOD
 
     def profile(self) -> SpeedProfile | None:
         """The record's :class:`simcore.operating.SpeedProfile` (None at constant speed)."""
@@ -173,7 +173,7 @@ class RecordSpec:
         fields only for a record of a sequence, ``integration_method`` only where it is not the
         default: the plans of other configs are unchanged)."""
         out = dataclasses.asdict(self)
-        if self.integration_method == DEFAULT_METHOD:
+        if self.integration_method == DEFAULT_INTEGRATION_METHOD:
             del out["integration_method"]
         if out["speed_profile"] is None:
             del out["speed_profile"]

@@ -688,7 +688,7 @@ BAD = [
     ("record too long", S("record", "duration_s", 59.99), "record.duration_s"),
     ("negative settle", S("record", "settle_s", -0.1), "record.settle_s"),
     ("unknown integration method", S("record", "integration_method", "rk4"),
-     "record.integration_method: must be one of dopri5, rk23, rk3x, ros34pw2, auto"),
+     "record.integration_method: must be one of dopri5, rk23, rk3x, rk3x5, ros34pw2, auto"),
     ("missing record", D("record"), "record"),
     ("mode above Nyquist", S("sensor", "modes", 0, "frequency_hz", 6000.0),
      "sensor.modes[0].frequency_hz"),
@@ -919,16 +919,15 @@ def test_a_condition_that_loads_nothing_is_refused_before_any_work():
 
 
 def test_integration_method_reaches_the_plan_and_only_a_non_default_enters_the_hash():
-    """``record.integration_method``: the default (simcore's) leaves the config's hash and plan
+    """``record.integration_method``: the default ("auto") leaves the config's hash and plan
     as without the key (record ids unchanged); another method changes the hash and travels in
     every record spec."""
-    from datagen.config import config_from_dict
+    from datagen.config import DEFAULT_INTEGRATION_METHOD, config_from_dict
     from datagen.plan import make_plan
-    from simcore.simulate import DEFAULT_METHOD
 
     base = load_config(CONFIGS / "demo.toml")
     data = copy.deepcopy(base.given)
-    data["record"]["integration_method"] = DEFAULT_METHOD
+    data["record"]["integration_method"] = DEFAULT_INTEGRATION_METHOD
     same = config_from_dict(data)
     assert same.config_hash == config_from_dict(copy.deepcopy(base.given)).config_hash
     assert "integration_method" not in make_plan(same)[0].to_dict()

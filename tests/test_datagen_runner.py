@@ -598,7 +598,7 @@ def test_failure_is_retried_once_then_recorded(tiny, tmp_path, monkeypatch):
     assert flaky.record_id in set(df.record_id)
     assert manifest["failures"] == 1
     assert manifest["generation"]["retried"] == {flaky.record_id: record.RETRY_RTOL}
-    assert manifest["generation"]["integration_method"] == "rk3x"  # the default
+    assert manifest["generation"]["integration_method"] == "auto"  # the default
     assert manifest["counts"]["records"] == len(plan) - 1
 
 

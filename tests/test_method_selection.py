@@ -82,11 +82,21 @@ def test_choice_takes_the_largest_step_per_call_with_a_margin_for_the_default():
     10% margin, so RK4 is chosen; on a contact mode's ray rk3x is within the margin of rk23
     and the default stays."""
     lam = np.array([-4e5])
-    name, per_call = choose_explicit_method(lam, EXPLICIT_TABLEAUS, default="rk23")
+    three = {k: EXPLICIT_TABLEAUS[k] for k in ("dopri5", "rk23", "rk3x")}
+    name, per_call = choose_explicit_method(lam, three, default="rk23")
     assert name == "rk3x"
     assert per_call["rk3x"] / per_call["rk23"] == pytest.approx(
         (_real_root([1.0, -7.0, 21.0, -42.0]) / 4) / (_real_root([-1 / 6, 0.5, -1.0, 2.0]) / 3),
         rel=1e-6)
+    # With rk3x5 (R = 1 + z + z²/2 + z³/6 + 3/100·z⁴ + 1/512·z⁵, 5 calls): its real limit is
+    # the first x > 0 where R(-x) = ±1 (R(-x) = -1 at 7.862; its turning values lie inside).
+    name, per_call = choose_explicit_method(lam, EXPLICIT_TABLEAUS, default="rk3x")
+    poly = np.array([-1 / 512, 3 / 100, -1 / 6, 0.5, -1.0, 1.0])  # R(-x), highest power first
+    crossings = np.concatenate([np.roots(poly + [0, 0, 0, 0, 0, 1]),
+                                np.roots(poly - [0, 0, 0, 0, 0, 1])])
+    real = crossings[(np.abs(crossings.imag) < 1e-9) & (crossings.real > 1e-6)].real
+    assert name == "rk3x5"
+    assert per_call["rk3x5"] * 4e5 * 5 == pytest.approx(real.min(), rel=1e-6)
     candidates = {"rk23": EXPLICIT_TABLEAUS["rk23"], "rk4": (RK4_A_FSAL,)}
     # (Re λ = -1 /s: a mode just inside the left half-plane, as bounding_eigenvalues wants)
     name, per_call = choose_explicit_method(np.array([-1.0 + 1e5j, -1.0 - 1e5j]), candidates,
@@ -106,25 +116,31 @@ def test_choice_takes_the_largest_step_per_call_with_a_margin_for_the_default():
         choose_explicit_method(lam, EXPLICIT_TABLEAUS, "rk45")
 
 
-def test_auto_picks_a_pair_whose_predicted_step_is_the_one_taken():
-    """``simulate(method="auto")`` on the 6205 at 400 and 700 N (the CWRU presets' traction law,
-    u_sat = 0.1 m/s): the chosen pair runs (``result.method``), and its predicted stable step
-    (per call times the calls a step) matches the mean accepted step of the run within 15% (the
-    controller works at a safety factor below the limit, and the limit is taken at the start
-    state). The traction's real eigenvalue grows with the load, so the step shrinks with it."""
+def test_auto_picks_the_pair_that_takes_fewer_calls():
+    """``simulate(method="auto")`` on the 6205 with the CWRU presets' traction law (u_sat =
+    0.1 m/s). At 400 N the contact modes bind and rk3x runs: its predicted stable step (per
+    call times 4 calls) is the mean step taken within 15% (measured 5.6%: the controller works
+    just below the limit). At 700 N the traction's real eigenvalue, which grows with the load,
+    binds rk3x, and rk3x5 runs: it takes at least 10% fewer rhs calls than rk3x over the same
+    0.02 s (measured 18%; 25% over whole 1.05 s cwru_like_12k records near 700 N), and its
+    mean step stays below its predicted limit (measured 16% below; over whole records it rejects
+    about 1.3% of its steps there)."""
     bearing = load_bearing("cwru_6205_de")
-    steps = []
-    for load in (400.0, 700.0):
-        r = simulate(bearing, OperatingPoint(1797.0, 0.0, load), duration_s=0.01, settle_s=0.0,
-                     fs_hz=12000.0, channels=("housing_z_accel",),
-                     options=ModelOptions(traction_saturation_speed_m_s=0.1), method="auto")
-        assert r.method_choice is not None and r.method == r.method_choice.method
-        calls = EXPLICIT_TABLEAUS[r.method].a.shape[0] - 1
-        predicted = r.method_choice.step_per_call_s[r.method] * calls
-        taken = r.simulated_s / r.steps
-        assert taken == pytest.approx(predicted, rel=0.15), (load, taken, predicted)
-        steps.append(taken)
-    assert steps[1] < steps[0]
+    options = ModelOptions(traction_saturation_speed_m_s=0.1)
+
+    def run(load, method):
+        return simulate(bearing, OperatingPoint(1797.0, 0.0, load), duration_s=0.02,
+                        settle_s=0.0, fs_hz=12000.0, channels=("housing_z_accel",),
+                        options=options, method=method)
+
+    light = run(400.0, "auto")
+    assert light.method == light.method_choice.method == "rk3x"
+    predicted = light.method_choice.step_per_call_s["rk3x"] * 4
+    assert light.simulated_s / light.steps == pytest.approx(predicted, rel=0.15)
+    heavy = run(700.0, "auto")
+    assert heavy.method == "rk3x5"
+    assert heavy.rhs_evals < 0.90 * run(700.0, "rk3x").rhs_evals
+    assert heavy.simulated_s / heavy.steps < 1.05 * heavy.method_choice.step_per_call_s["rk3x5"] * 5
     plain = simulate(bearing, OperatingPoint(1797.0, 0.0, 400.0), duration_s=0.002,
                      settle_s=0.0, fs_hz=12000.0, channels=("housing_z_accel",))
     assert plain.method_choice is None and plain.method == "rk3x"
