@@ -7,7 +7,8 @@ one changes from record to record (with the load, the traction law and the beari
 pairs differ in where they reach furthest per rhs call: rk3x along the contact modes' rays,
 a pair with a longer real interval on the real axis. :func:`select_method` takes the
 central-difference Jacobian of the right-hand side at the run's start state (the quasi-static
-solution), its eigenvalues, and :func:`simcore.integrator.stability.choose_explicit_method`.
+solution) with any defect switched off (:func:`healthy_parameters`), its eigenvalues, and
+:func:`simcore.integrator.stability.choose_explicit_method`.
 
 Cost: 2·n right-hand-side calls and an n × n eigenvalue problem (n ≈ 150 states for a 9-ball
 bearing with one channel: about 10 ms), against the 10⁵ steps of a one-second record.
@@ -25,6 +26,7 @@ from simcore.integrator.stability import (
     numerical_jacobian,
     perturbations,
 )
+from simcore.kernels import layout as L
 from simcore.kernels.events import new_work
 from simcore.kernels.rhs import bearing_rhs
 
@@ -51,6 +53,23 @@ class MethodChoice:
     eigenvalues: np.ndarray
 
 
+def healthy_parameters(params: np.ndarray) -> np.ndarray:
+    """A copy of ``params`` with the pit and the spall switched off.
+
+    A defect changes the spectrum only while a ball is over it (a spall at 6 o'clock has one
+    under it at the start, with a lower contact stiffness on one side and a new ray), a brief
+    event the step controller meets with a few smaller steps; between the events the healthy
+    bearing's spectrum sets the step. Measured on xjtu_sy_rtf's OR@6 spalls (0.5-3.6 mm, 10-11
+    kN): with the defect in, the start state's spectrum put rk3x5 at 0.97-1.08 times rk3x per
+    call on 5 of 20 records (rk3x kept), and those whole records ran at 0.22-0.23 simulated s
+    per CPU s against rk3x5's 0.27 on the plan's others; healthy, every record gives 1.26-1.43.
+    """
+    healthy = np.array(params, dtype=np.float64, copy=True)
+    healthy[L.P_PIT + L.PIT_ACTIVE] = 0.0
+    healthy[L.P_SPALL + L.SPALL_RACE] = -1.0
+    return healthy
+
+
 def select_method(params: np.ndarray, y0: np.ndarray, atol: np.ndarray, rtol: float,
                   default: str, t0: float = 0.0) -> MethodChoice:
     """The explicit pair for a run from ``y0`` (see the module docstring).
@@ -73,9 +92,10 @@ def select_method(params: np.ndarray, y0: np.ndarray, atol: np.ndarray, rtol: fl
     """
     work = new_work(64)
     dydt = np.zeros_like(y0)
+    healthy = healthy_parameters(params)
 
     def f(state):
-        bearing_rhs(t0, state, params, work, dydt)
+        bearing_rhs(t0, state, healthy, work, dydt)
         return dydt
 
     jac = numerical_jacobian(f, np.asarray(y0, dtype=np.float64),

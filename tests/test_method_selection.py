@@ -23,7 +23,7 @@ from simcore.integrator.stability import (
     step_limit,
 )
 from simcore.model import ModelOptions, OperatingPoint
-from simcore.simulate import simulate
+from simcore.simulate import event_columns, simulate
 
 RK4_A = np.array([[0, 0, 0, 0], [0.5, 0, 0, 0], [0, 0.5, 0, 0], [0, 0, 1, 0]], dtype=float)
 RK4_B = np.array([1, 2, 2, 1], dtype=float) / 6.0
@@ -144,3 +144,25 @@ def test_auto_picks_the_pair_that_takes_fewer_calls():
     plain = simulate(bearing, OperatingPoint(1797.0, 0.0, 400.0), duration_s=0.002,
                      settle_s=0.0, fs_hz=12000.0, channels=("housing_z_accel",))
     assert plain.method_choice is None and plain.method == "rk3x"
+
+
+def test_the_choice_is_made_on_the_healthy_bearing():
+    """A spall under a ball at the start changes the start state's spectrum, not the step
+    between defect events: the choice is the healthy bearing's, the same figures with and
+    without a 3 mm OR spall at 200°, where a ball sits at the start (with the spall in the
+    Jacobian rk3x5's step per call moves from 2.432e-6 to 2.435e-6 s: measured), and the
+    defect itself is untouched (the run still strikes it)."""
+    from simcore.cwru import CWRU_FAULT_DEPTH_M
+    from simcore.defects import RaceSpall
+
+    bearing = load_bearing("cwru_6205_de")
+    options = ModelOptions(traction_saturation_speed_m_s=0.1)
+    spall = RaceSpall("outer", 200.0, 3e-3, 3e-3, CWRU_FAULT_DEPTH_M)
+    runs = [simulate(bearing, OperatingPoint(1797.0, 0.0, 600.0), duration_s=0.03,
+                     settle_s=0.0, fs_hz=12000.0, channels=("housing_z_accel",),
+                     options=options, method="auto", race_spall=s) for s in (None, spall)]
+    assert runs[0].method_choice.step_per_call_s == runs[1].method_choice.step_per_call_s
+    np.testing.assert_array_equal(runs[0].method_choice.eigenvalues,
+                                  runs[1].method_choice.eigenvalues)
+    struck = event_columns(runs[1])["struck"]
+    assert int(np.sum(struck)) >= 2  # BPFO 107 Hz: 3 passes in 0.03 s
