@@ -87,12 +87,13 @@ MAX_WORKERS = 4096
 RUN_STATE_NAME = ".bearingsim-run.json"
 PARTIAL_FAILURES_NAME = ".failures.parquet"
 #: Fixed real-time factor of ``--dry-run``'s estimate: simulated s per CPU s (settling
-#: included), measured on one core with the default method rk3x on the first 3 records of each
-#: class of each preset's plan (record inputs, simulation and sensor path): the demo
-#: (cwru_6205_de at 1730-1797 rpm, 300-700 N, u_sat = 0.1 m/s, 12 kHz) 6.8 s simulated in 15.5 s,
-#: 0.44; cwru_like_12k 12.6 s in 27.4 s, 0.46. The heavy presets (Paderborn, XJTU-SY, IMS) run
-#: two to three times slower (their configs' cost comments; docs/model.md §6, "Heavy loads").
-DRY_RUN_RTF = 0.45
+#: included), measured with the default integration method "auto" on the first 3 records of each
+#: class of each preset's plan (``python -m datagen.bench``, one worker: record inputs,
+#: simulation, sensor path and writing): the demo (cwru_6205_de at 1730-1797 rpm, 300-700 N,
+#: u_sat = 0.1 m/s, 12 kHz) 6.84 s simulated in 14.5 s, 0.47; cwru_like_12k 12.6 s in 25.8 s,
+#: 0.49. The heavy presets run 1.6-3 times slower (Paderborn 0.25, XJTU-SY 0.26-0.30, IMS
+#: 0.16-0.18: their configs' cost comments; docs/model.md §6, "Heavy loads").
+DRY_RUN_RTF = 0.48
 
 
 # --------------------------------------------------------------------------------------------
