@@ -43,9 +43,10 @@ class MethodChoice:
     method : str
         The chosen explicit pair.
     step_per_call_s : dict
-        Each candidate's largest stable step per rhs call over the start state's spectrum [s].
+        Each candidate's largest stable step per rhs call over the start state's spectrum [s]
+        (empty where the Jacobian was not finite and the default was kept).
     eigenvalues : ndarray of complex
-        The Jacobian's eigenvalues at the start state [1/s].
+        The Jacobian's eigenvalues at the start state [1/s] (empty in that case).
     """
 
     method: str
@@ -100,6 +101,10 @@ def select_method(params: np.ndarray, y0: np.ndarray, atol: np.ndarray, rtol: fl
 
     jac = numerical_jacobian(f, np.asarray(y0, dtype=np.float64),
                              perturbations(y0, atol / rtol))
+    if not np.all(np.isfinite(jac)):
+        # No spectrum to choose from (the right-hand side is not finite near the start): the
+        # default runs, and its integrator reports the non-finite state if it meets one.
+        return MethodChoice(default, {}, np.full(0, np.nan, dtype=complex))
     eigenvalues = np.linalg.eigvals(jac)
     method, per_call = choose_explicit_method(eigenvalues, EXPLICIT_TABLEAUS, default)
     return MethodChoice(method, per_call, eigenvalues)

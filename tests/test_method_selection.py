@@ -166,3 +166,24 @@ def test_the_choice_is_made_on_the_healthy_bearing():
                                   runs[1].method_choice.eigenvalues)
     struck = event_columns(runs[1])["struck"]
     assert int(np.sum(struck)) >= 2  # BPFO 107 Hz: 3 passes in 0.03 s
+
+
+def test_a_jacobian_that_is_not_finite_keeps_the_default():
+    """Where the right-hand side is not finite near the start (here a ball mass of 0, so every
+    ball acceleration is inf or NaN) there is no spectrum: the default pair is kept, with no
+    figures, instead of an error from the eigenvalue solver."""
+    from simcore.kernels import layout as L
+    from simcore.method_selection import select_method
+    from simcore.model import build_parameters, initial_state, solve_start, state_tolerances
+
+    bearing = load_bearing("cwru_6205_de")
+    op = OperatingPoint(1797.0, 0.0, 400.0)
+    qs = solve_start(bearing, op, ModelOptions())
+    params = build_parameters(bearing, op, ModelOptions(), 12000.0, qs, duration_s=0.01)
+    y0 = initial_state(bearing, op, params, qs)
+    atol = state_tolerances(bearing, 100.0)
+    assert select_method(params, y0, atol, 1e-4, "rk3x").method in EXPLICIT_TABLEAUS
+    params[L.P_BALL_MASS] = 0.0
+    choice = select_method(params, y0, atol, 1e-4, "rk3x")
+    assert choice.method == "rk3x" and choice.step_per_call_s == {}
+    assert choice.eigenvalues.size == 0
