@@ -27,7 +27,6 @@ from simcore.integrator.stability import (
     perturbations,
 )
 from simcore.kernels import layout as L
-from simcore.kernels.events import new_work
 from simcore.kernels.rhs import bearing_rhs
 
 #: The method name that asks :func:`simcore.simulate.simulate` to choose.
@@ -52,6 +51,21 @@ class MethodChoice:
     method: str
     step_per_call_s: dict
     eigenvalues: np.ndarray
+
+
+def bearing_jacobian(t: float, y: np.ndarray, params: np.ndarray, atol: np.ndarray,
+                     rtol: float) -> np.ndarray:
+    """Central-difference Jacobian ∂f/∂y of the bearing's right-hand side at (t, y) [1/s], each
+    state's step sized by max(|y_i|, atol_i/rtol) (:func:`~simcore.integrator.stability.
+    perturbations`)."""
+    work = np.zeros(L.WORK_SIZE)
+    dydt = np.zeros_like(y)
+
+    def f(state):
+        bearing_rhs(t, state, params, work, dydt)
+        return dydt
+
+    return numerical_jacobian(f, y, perturbations(y, atol / rtol))
 
 
 def healthy_parameters(params: np.ndarray) -> np.ndarray:
@@ -91,16 +105,8 @@ def select_method(params: np.ndarray, y0: np.ndarray, atol: np.ndarray, rtol: fl
     t0 : float
         Time of ``y0`` [s].
     """
-    work = new_work(64)
-    dydt = np.zeros_like(y0)
-    healthy = healthy_parameters(params)
-
-    def f(state):
-        bearing_rhs(t0, state, healthy, work, dydt)
-        return dydt
-
-    jac = numerical_jacobian(f, np.asarray(y0, dtype=np.float64),
-                             perturbations(y0, atol / rtol))
+    jac = bearing_jacobian(t0, np.asarray(y0, dtype=np.float64), healthy_parameters(params),
+                           atol, rtol)
     if not np.all(np.isfinite(jac)):
         # No spectrum to choose from (the right-hand side is not finite near the start): the
         # default runs, and its integrator reports the non-finite state if it meets one.

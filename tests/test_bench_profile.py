@@ -12,6 +12,7 @@ import pytest
 from simcore.apps import profile as prof
 from simcore.apps.bench import DYNAMIC_CASES, run_dynamic_benchmark
 from simcore.apps.cli import build_parser
+from simcore.integrator.stability import numerical_jacobian, perturbations
 
 RK4_A = np.array([[0, 0, 0, 0], [0.5, 0, 0, 0], [0, 0.5, 0, 0], [0, 0, 1, 0]], dtype=float)
 RK4_B = np.array([1, 2, 2, 1], dtype=float) / 6.0
@@ -52,7 +53,7 @@ def test_eigen_analysis_linear_system(decay, bound):
     omega, zeta = 1e4, 0.05
     a, blocks = _linear_system(omega, zeta, decay)
     y = np.array([1e-3, 0.2, 3.0])
-    jac = prof.numerical_jacobian(lambda s: a @ s, y, prof.perturbations(y, np.ones(3)))
+    jac = numerical_jacobian(lambda s: a @ s, y, perturbations(y, np.ones(3)))
     np.testing.assert_allclose(jac, a, rtol=1e-7, atol=1e-6)
     res = prof.eigen_analysis(jac, np.array([1e-4, 1.0, 1.0]), blocks)
     b = res["bounding"]

@@ -44,12 +44,12 @@ from simcore.integrator.explicit import (
     _stage_state,
     _step_error,
 )
-from simcore.integrator.stability import numerical_jacobian, perturbations
 from simcore.integrator.tableau import DP54_A, DP54_B
 from simcore.kernels import layout as L
 from simcore.kernels.events import bearing_post_step, new_work, work_size
 from simcore.kernels.observe import bearing_observe
 from simcore.kernels.rhs import bearing_rhs
+from simcore.method_selection import bearing_jacobian
 
 # ---------------------------------------------------------------------------------------------
 # Timing loops (not cached: numba's cache tracks only this file, so a cached loop would keep an
@@ -375,14 +375,7 @@ def bearing_eigen_analysis(t: float, y: np.ndarray, params: np.ndarray, atol: np
     with each ball's own 13×13 diagonal block zeroed: the explicit remainder's bound if a
     method treated every ball's own dynamics (contacts, traction, pocket) implicitly.
     ``coefficients``: the stability polynomial of the step limits (default Dormand-Prince's)."""
-    work = np.zeros(L.WORK_SIZE)
-    dydt = np.zeros_like(y)
-
-    def f(state):
-        bearing_rhs(t, state, params, work, dydt)
-        return dydt
-
-    jac = numerical_jacobian(f, y, perturbations(y, atol / rtol))
+    jac = bearing_jacobian(t, y, params, atol, rtol)
     z = int(params[L.P_BALLS])
     scale = atol + rtol * np.abs(y)
     blocks = state_blocks(z, int(params[L.P_FILTER_CHANNELS]))
