@@ -57,17 +57,37 @@ def test_step_limit_on_one_eigenvalue_is_the_closed_form_limit_over_its_magnitud
         2.0 * math.sqrt(2.0) / 2e5, rel=1e-6)
 
 
+def _ray_limit_reference(angle_rad, coefficients, r_max=10.0):
+    """A ray's stability limit h·|λ| the slow way, independent of step_limit: |R| - 1 on a
+    uniform grid of 20000 points over (0, r_max], then Brent's root in the first interval where
+    it turns positive."""
+    from scipy.optimize import brentq
+
+    c = np.asarray(coefficients)[::-1]
+    e = complex(math.cos(angle_rad), math.sin(angle_rad))
+    grid = np.linspace(0.0, r_max, 20001)[1:]
+    out = np.nonzero(np.abs(np.polyval(c, grid * e)) - 1.0 > 1e-12)[0]
+    if not out.size:
+        return r_max
+    k = out[0]
+    return float(brentq(lambda r: abs(np.polyval(c, r * e)) - 1.0, grid[k - 1], grid[k],
+                        xtol=1e-12))
+
+
 def test_step_limit_of_a_spectrum_is_the_smallest_ray_limit():
-    """Over several eigenvalues the limit is the smallest of each one's ray limit (each from
-    stability_limit's own scan and root; relative 1e-6)."""
+    """Over several eigenvalues the limit is the smallest of each one's ray limit (each from a
+    slow reference scan and root; relative 1e-6), and stability_limit is that ray limit."""
     rng = np.random.default_rng(7)
     angles = rng.uniform(0.55 * math.pi, math.pi, 12)
     mags = 10.0 ** rng.uniform(4.0, 6.0, 12)
     lam = mags * np.exp(1j * angles)
     for name in ("rk23", "rk3x", "dopri5"):
         c = _poly(name)
-        expected = min(stability_limit(th, c) / m for th, m in zip(angles, mags, strict=True))
+        rays = [_ray_limit_reference(th, c) for th in angles]
+        expected = min(r / m for r, m in zip(rays, mags, strict=True))
         assert step_limit(lam, c) == pytest.approx(expected, rel=1e-6), name
+        for th, r in zip(angles, rays, strict=True):
+            assert stability_limit(th, c) == pytest.approx(r, rel=1e-6), (name, th)
 
 
 def test_bounding_eigenvalues_leave_out_growth_and_small_ones():

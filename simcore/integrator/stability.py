@@ -17,7 +17,6 @@ import math
 from collections.abc import Callable, Mapping
 
 import numpy as np
-from scipy.optimize import brentq
 
 #: Eigenvalues smaller than this in magnitude [1/s] bound no step of interest (h·|λ| < 1e-2 at
 #: h = 1e-5 s), and eigenvalues with Re λ >= 0 (growth, or finite-difference artefacts) no
@@ -45,23 +44,11 @@ def stability_limit(angle_rad: float, coefficients: np.ndarray, r_max: float = 1
     """Largest r [-] such that |R(ρ·e^{iθ})| ≤ 1 for every ρ in (0, r]: the stability limit
     h·|λ| of an eigenvalue λ at angle θ = arg λ (π: the negative real axis, π/2: the imaginary
     axis). 0 in the open right half-plane; ``r_max`` if the ray never leaves the region."""
-    c = np.asarray(coefficients)
     if math.cos(angle_rad) > 1e-12:
         return 0.0
-    e = complex(math.cos(angle_rad), math.sin(angle_rad))
-
-    def excess(r):
-        return abs(np.polyval(c[::-1], r * e)) - 1.0
-
-    grid = np.linspace(0.0, r_max, 20001)[1:]
-    values = np.abs(np.polyval(c[::-1], grid * e)) - 1.0
-    out = np.nonzero(values > 1e-12)[0]
-    if not out.size:
-        return r_max
-    k = out[0]
-    if k == 0:
-        return float(grid[0])
-    return float(brentq(excess, grid[k - 1], grid[k], xtol=1e-12))
+    # The step limit of the unit eigenvalue e^{iθ} is the limit of h·|λ| along its ray.
+    return step_limit(np.array([complex(math.cos(angle_rad), math.sin(angle_rad))]),
+                      coefficients, h_max_s=r_max)
 
 
 def step_limit(eigenvalues: np.ndarray, coefficients: np.ndarray,
