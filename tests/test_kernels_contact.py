@@ -13,7 +13,7 @@ from simcore.hertz import compliance, load_deflection_constant
 from simcore.kernels import layout as L
 from simcore.kernels.contact import empty_contact_outputs, healthy_contact_axes, race_contact
 from simcore.kernels.rotations import quat_derivative_body, quat_derivative_inertial, quat_to_matrix
-from simcore.kernels.traction import traction_ratio
+from simcore.kernels.traction import traction_ratio, traction_ratio_sq
 from simcore.kinematics import frequency_multipliers
 from simcore.model import strip_moment_series, strip_quadrature
 
@@ -188,6 +188,20 @@ def test_traction_law_values():
     assert traction_ratio(1.0, L.TRACTION_COULOMB, coul) * 1.0 == pytest.approx(0.1, rel=1e-6)
 
 
+def test_branch_free_traction_ratio_is_the_law():
+    """traction_ratio_sq (c0/sqrt(max(u² + shift, floor)), the vectorised pass's form) against
+    traction_ratio's branches, on speeds either side of and at the knee c1: within 1 ulp (the
+    two differ by one square root of a square, exact in IEEE arithmetic, and the division)."""
+    speeds = np.concatenate([np.geomspace(1e-6, 30.0, 400), [0.05, 0.1, 1.0, 0.0]])
+    for code, coefficients in ((L.TRACTION_NIU2017, LAW),
+                               (L.TRACTION_NIU2017, np.array([0.08, 0.1])),
+                               (L.TRACTION_COULOMB, np.array([0.1, 0.05]))):
+        for u in speeds:
+            want = traction_ratio(u, code, coefficients)
+            got = traction_ratio_sq(u * u, code, coefficients)
+            assert got == pytest.approx(want, rel=2.3e-16), (code, u)
+
+
 def test_quaternion_helpers():
     rng = np.random.default_rng(3)
     q = rng.normal(size=4)
@@ -262,3 +276,58 @@ def test_linear_strip_sums_match_the_strip_loop():
                 declined_seen += 1
                 assert got == [0.0] * 5
         assert linear_seen > 50 and declined_seen > 20  # both branches exercised
+
+
+@pytest.mark.parametrize("law", list(LAWS) + ["niu2017, u_sat at the slips"])
+@pytest.mark.parametrize("race", ["inner", "outer"])
+def test_the_traction_pass_gives_the_contacts_own_strip_sums(race, law):
+    """race_contact with the right-hand side's traction rows defers an intact contact's strips
+    (its force then the normal force only); strip_traction_pass and deferred_traction must
+    return the traction that race_contact sums itself, in both of the pass's branches (the
+    linear law's closed form, and strip by strip where a strip slips beyond it). Same formulas
+    in another order: TWIN_RTOL of a typical load, as the NumPy twin."""
+    from simcore.kernels.contact import deferred_traction, strip_traction_pass
+
+    b, d, dm, f, gx, gr, eta, k = _setup(race)
+    rng = np.random.default_rng(21 if race == "inner" else 22)
+    code = L.RACE_INNER if race == "inner" else L.RACE_OUTER
+    spin = 523.6 if race == "inner" else 0.0
+    # The random states slip at metres per second (more on the outer race, which stands):
+    # u_sat of 3 and 5 m/s put them either side of the knee (both branches of the pass run).
+    u_knee = 3.0 if race == "inner" else 5.0
+    code_law, coefficients = LAWS.get(law, (L.TRACTION_NIU2017, np.array([0.08, u_knee])))
+    nodes, weights = strip_quadrature(5)
+    series = strip_moment_series(nodes, weights)
+    rows = np.full(L.TRACTION_ROWS * L.TRACTION_PITCH, np.nan)
+    wanted = []
+    for _ in range(300):
+        state = _random_state(rng, dm, d, math.radians(20.0))
+        if race == "inner":
+            state = (state[0] - 1.2e-5 * np.array([math.sin(0.35), 0, 0]), *state[1:])
+        args = (*state[:3], state[3], state[4], spin, gx, gr, f, d, dm, code, k, 0.5, eta, nodes,
+                weights, series, code_law, coefficients, False)
+        force, moment, diag = empty_contact_outputs()
+        if not (race_contact(*args, force, moment, diag, QUAT, NO_PIT, NO_SPALL, (0.0, 1.0, 0.0))
+                and diag[L.DIAG_LOAD] > 0.0):
+            continue
+        column = len(wanted)
+        normal, normal_moment, diag_d = empty_contact_outputs()
+        race_contact(*args, normal, normal_moment, diag_d, QUAT, NO_PIT, NO_SPALL,
+                     (0.0, 1.0, 0.0), traction_rows=rows, traction_column=column)
+        assert diag_d[L.DIAG_TRACTION_DEFERRED] == 1.0
+        assert diag_d[L.DIAG_LOAD] == diag[L.DIAG_LOAD]
+        wanted.append((force.copy(), moment.copy(), normal.copy(), normal_moment.copy(),
+                       max(diag[L.DIAG_LOAD], 100.0)))
+    count = len(wanted)
+    assert count > 50
+    strip_traction_pass(rows, count, nodes, weights, series, code_law, coefficients)
+    linear = rows[L.TR_LINEAR * L.TRACTION_PITCH:][:count]
+    for i, (force, moment, normal, normal_moment, scale) in enumerate(wanted):
+        t = np.array(deferred_traction(rows, i))
+        np.testing.assert_allclose(normal + t[:3], force, rtol=0, atol=TWIN_RTOL * scale)
+        np.testing.assert_allclose(normal_moment + t[3:], moment, rtol=0,
+                                   atol=TWIN_RTOL * scale * d)
+    if code_law == L.TRACTION_COULOMB:
+        assert linear.sum() == 0  # no linear part: every contact strip by strip
+    elif law != "niu2017":
+        assert 0 < linear.sum() < count  # both branches

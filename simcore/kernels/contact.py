@@ -46,6 +46,7 @@ from simcore.kernels.layout import (
     DIAG_SLIP_Y,
     DIAG_SPALL_SHARE,
     DIAG_TRACTION,
+    DIAG_TRACTION_DEFERRED,
     PIT_ACTIVE,
     PIT_HALF_ANGLE,
     RACE_INNER,
@@ -53,10 +54,29 @@ from simcore.kernels.layout import (
     SPALL_DEPTH,
     SPALL_RACE,
     STRIP_SERIES_TERMS,
+    TR_ANGLE,
+    TR_FORCE_X,
+    TR_FORCE_Y,
+    TR_HALF,
+    TR_LINEAR,
+    TR_LOAD,
+    TR_MOMENT_X,
+    TR_MOMENT_Y,
+    TR_MOMENT_Z,
+    TR_NORMAL,
+    TR_RACE,
+    TR_RADIAL,
+    TR_RADIUS,
+    TR_SLIP_X,
+    TR_SLIP_Y,
+    TR_SPIN_X,
+    TR_SPIN_Y,
+    TR_SPIN_Z,
     TRACTION_NIU2017,
+    TRACTION_PITCH,
 )
 from simcore.kernels.rotations import cross
-from simcore.kernels.traction import traction_ratio_sq
+from simcore.kernels.traction import traction_ratio_sq, traction_ratio_terms
 
 
 def _hertz_semi_axes(load_n, ball_diameter_m, pitch_diameter_m, groove_factor, cos_alpha,
@@ -161,6 +181,21 @@ def healthy_contact_axes(balls, axes, row, race_pos, race_vel, groove_centre_axi
         axes[row + 1, j] = b
 
 
+@inline_kernel
+def cos_sin_series(x):
+    """cos x and sin x by their Taylor series (error < 1e-15 for |x| <= 0.5) [-].
+
+    Branch-free, for the right-hand side's vectorised traction pass; :func:`cos_sin_small`
+    falls back on libm outside |x| <= 0.5.
+    """
+    x2 = x * x
+    c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0 * (
+        1.0 - x2 / 90.0 * (1.0 - x2 / 132.0 * (1.0 - x2 / 182.0))))))
+    s = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0 * (
+        1.0 - x2 / 110.0 * (1.0 - x2 / 156.0 * (1.0 - x2 / 210.0)))))))
+    return c, s
+
+
 @kernel
 def cos_sin_small(x):
     """cos x and sin x by their Taylor series, for |x| <= 0.5 (error < 1e-15); else libm.
@@ -170,12 +205,7 @@ def cos_sin_small(x):
     """
     if abs(x) > 0.5:
         return math.cos(x), math.sin(x)
-    x2 = x * x
-    c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0 * (
-        1.0 - x2 / 90.0 * (1.0 - x2 / 132.0 * (1.0 - x2 / 182.0))))))
-    s = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0 * (
-        1.0 - x2 / 110.0 * (1.0 - x2 / 156.0 * (1.0 - x2 / 210.0)))))))
-    return c, s
+    return cos_sin_series(x)
 
 
 #: Largest ellipse half-angle φ = a/R [rad] of the closed-form strip sums: their series in 2φ
@@ -183,18 +213,18 @@ def cos_sin_small(x):
 LINEAR_SUMS_MAX_ANGLE = 0.5
 
 
-@kernel
+@inline_kernel
 def _horner_even(coefficients, start, terms, x2):
     """Σ_m coefficients[start + m]·x2^m, m < terms (Horner)."""
     acc = coefficients[start + terms - 1]
-    for m in range(terms - 2, -1, -1):
-        acc = coefficients[start + m] + x2 * acc
+    for m in range(terms - 1):
+        acc = coefficients[start + terms - 2 - m] + x2 * acc
     return acc
 
 
-@kernel
-def _linear_strip_sums(big_sx, big_sy, big_wx, big_wy, big_wz, load, phi, radius_def, half,
-                       mu_max, u_sat, series):
+@inline_kernel
+def linear_strip_sums_at(big_sx, big_sy, big_wx, big_wy, big_wz, load, phi, radius_def, half,
+                         mu_max, u_sat, series):
     """The traction strips' force and moment sums in closed form, where the law is linear.
 
     Strip k sits at θ_k = ξ_k·φ on the deformed surface, at c_k = R·cos θ_k + D/2 - R along
@@ -207,24 +237,31 @@ def _linear_strip_sums(big_sx, big_sy, big_wx, big_wy, big_wz, load, phi, radius
     Σ w_k·{c, s, c², c·s, s²}, from the rule's moment series (cos² = (1 + cos 2θ)/2,
     sin·cos = sin 2θ/2).
 
+    Branch-free (the right-hand side's traction pass vectorises it): the sums are computed
+    whether or not the law is linear there.
+
     Returns
     -------
     linear : bool
-        False where a corner slips at u_sat or faster (the caller then sums strip by strip).
+        False where a corner slips at u_sat or faster: the sums are then not the strips'.
     fx, fy, mx, my, mz : float
-        The sums of :func:`race_contact`'s strip loop [N], [N·m] (0 unless ``linear``).
+        The sums of :func:`race_contact`'s strip loop [N], [N·m], contact axes.
     """
-    cos_p, sin_p = cos_sin_small(phi)
+    cos_p, sin_p = cos_sin_series(phi)
     d = half - radius_def
     c_lo = radius_def * cos_p + d
     s_hi = radius_def * sin_p
-    limit = u_sat * u_sat
-    for c in (c_lo, half):
-        sx = big_sx + c * big_wy
-        for s in (-s_hi, s_hi):
-            sy = big_sy - c * big_wx + s * big_wz
-            if sx * sx + sy * sy >= limit:
-                return False, 0.0, 0.0, 0.0, 0.0, 0.0
+    sx_lo = big_sx + c_lo * big_wy
+    sx_hi = big_sx + half * big_wy
+    sy_lo = big_sy - c_lo * big_wx
+    sy_hi = big_sy - half * big_wx
+    ds = s_hi * big_wz
+    # The larger |S_y + ...| of the two corners at each c: |sy| + |ds|.
+    ay_lo = abs(sy_lo) + abs(ds)
+    ay_hi = abs(sy_hi) + abs(ds)
+    u2_lo = sx_lo * sx_lo + ay_lo * ay_lo
+    u2_hi = sx_hi * sx_hi + ay_hi * ay_hi
+    u2 = u2_lo if u2_lo > u2_hi else u2_hi
     n = STRIP_SERIES_TERMS
     x2 = phi * phi
     w0 = series[0]  # Σ w_k (1 but for rounding)
@@ -244,6 +281,18 @@ def _linear_strip_sums(big_sx, big_sy, big_wx, big_wy, big_wz, load, phi, radius
     mx = -k * (big_sy * w_c - big_wx * w_cc + big_wz * w_cs)
     my = k * (big_sx * w_c + big_wy * w_cc)
     mz = k * (big_sy * w_s - big_wx * w_cs + big_wz * w_ss)
+    return u2 < u_sat * u_sat, fx, fy, mx, my, mz
+
+
+@kernel
+def _linear_strip_sums(big_sx, big_sy, big_wx, big_wy, big_wz, load, phi, radius_def, half,
+                       mu_max, u_sat, series):
+    """:func:`linear_strip_sums_at`, with zero sums where the law is not linear."""
+    linear, fx, fy, mx, my, mz = linear_strip_sums_at(
+        big_sx, big_sy, big_wx, big_wy, big_wz, load, phi, radius_def, half, mu_max, u_sat,
+        series)
+    if not linear:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0
     return True, fx, fy, mx, my, mz
 
 
@@ -280,7 +329,8 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
                  groove_centre_axial_m, groove_centre_radius_m, groove_factor, ball_diameter_m,
                  pitch_diameter_m, race, stiffness, damping_s_m, compliance_per_pa,
                  strip_nodes, strip_weights, strip_series, law, law_coefficients, diagnostics,
-                 force, moment, diag, ball_quat, pit, spall, spall_at, axes=(-1.0, -1.0)):
+                 force, moment, diag, ball_quat, pit, spall, spall_at, axes=(-1.0, -1.0),
+                 traction_rows=None, traction_column=-1):
     """Normal and traction forces of one ball on one race groove.
 
     The race is a body whose axis stays along x (no tilt), centred at ``race_pos`` and turning
@@ -364,6 +414,14 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
         The Hertz semi-axes (a, b) [m] of this contact without a defect, precomputed by
         :func:`healthy_contact_axes` (the right-hand side's vectorised pass); used where no
         defect changes the load, (-1, -1) computes them here.
+    traction_rows : ndarray (TRACTION_ROWS·TRACTION_PITCH,), optional
+        The right-hand side's traction pass (:func:`strip_traction_pass`). Given, an intact
+        contact whose strips the closed form of the linear law does not sum writes their
+        inputs and its frame into column ``traction_column`` of these rows instead of summing
+        them, and sets ``diag[DIAG_TRACTION_DEFERRED]``; ``force`` and ``moment`` then hold the
+        normal force only. None (the default) sums the strips here.
+    traction_column : int, optional
+        That column.
     diag : ndarray (CONTACT_DIAG_SIZE,)
         Output, the ``DIAG_*`` slots of :mod:`simcore.kernels.layout`: approach δ [m], load Q
         [N], contact angle [rad], semi-axes a, b [m], p_max [Pa], contact point [m], traction
@@ -392,6 +450,7 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
         for i in range(DIAG_CONTACT_POINT, DIAG_DEFECT_LEVER):
             diag[i] = 0.0
     diag[DIAG_DEFECT_ACTIVE] = 0.0
+    diag[DIAG_TRACTION_DEFERRED] = 0.0
     dx, dy, dz, rho, ery, erz, vx, vr, dist = groove_offset(
         ball_pos, race_pos, groove_centre_axial_m, groove_centre_radius_m)
     half = 0.5 * ball_diameter_m
@@ -560,12 +619,18 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
                                         a_pit, b_pit)
             removed = strip_removed_fraction(strip_nodes[k], eta1, eta2) if eta1 < eta2 else 0.0
             pit_kept += strip_weights[k] * (1.0 - removed)
+    phi_scale = a / radius_def
+    if (traction_rows is not None and spall_share == 0.0 and pit_kept >= 1.0
+            and phi_scale <= LINEAR_SUMS_MAX_ANGLE):
+        defer_strips(traction_rows, traction_column, big_sx, big_sy, big_wx, big_wy, big_wz,
+                     load, phi_scale, radius_def, half, zk0, zk1, zk2, ery, erz, race)
+        diag[DIAG_TRACTION_DEFERRED] = 1.0
+        return True
     fx = 0.0
     fy = 0.0
     mx = 0.0
     my = 0.0
     mz = 0.0
-    phi_scale = a / radius_def
     strip_scale = load / q_elastic if q_elastic > 0.0 else 0.0
     if (law == TRACTION_NIU2017 and spall_share == 0.0 and pit_kept >= 1.0
             and phi_scale <= LINEAR_SUMS_MAX_ANGLE):
@@ -616,6 +681,124 @@ def race_contact(ball_pos, ball_vel, ball_omega, race_pos, race_vel, race_spin_r
     diag[DIAG_TRACTION + 1] = t1
     diag[DIAG_TRACTION + 2] = t2
     return True
+
+
+@inline_kernel
+def defer_strips(rows, column, big_sx, big_sy, big_wx, big_wy, big_wz, load, phi, radius_def,
+                 half, zk0, zk1, zk2, ery, erz, race):
+    """Write one contact's strip inputs and frame into column ``column`` of the traction
+    pass's rows (the TR_* slots of :mod:`simcore.kernels.layout`; units there)."""
+    n = TRACTION_PITCH
+    rows[TR_SLIP_X * n + column] = big_sx
+    rows[TR_SLIP_Y * n + column] = big_sy
+    rows[TR_SPIN_X * n + column] = big_wx
+    rows[TR_SPIN_Y * n + column] = big_wy
+    rows[TR_SPIN_Z * n + column] = big_wz
+    rows[TR_LOAD * n + column] = load
+    rows[TR_ANGLE * n + column] = phi
+    rows[TR_RADIUS * n + column] = radius_def
+    rows[TR_HALF * n + column] = half
+    rows[TR_NORMAL * n + column] = zk0
+    rows[(TR_NORMAL + 1) * n + column] = zk1
+    rows[(TR_NORMAL + 2) * n + column] = zk2
+    rows[TR_RADIAL * n + column] = ery
+    rows[(TR_RADIAL + 1) * n + column] = erz
+    rows[TR_RACE * n + column] = race
+
+
+@inline_kernel
+def strip_traction_pass(rows, count, strip_nodes, strip_weights, strip_series, law,
+                        law_coefficients):
+    """The strip sums of :func:`race_contact` for the ``count`` contacts it deferred.
+
+    First the closed form of the linear law (:func:`linear_strip_sums_at`) for every contact,
+    in one loop over the contacts that LLVM vectorises; then, strip by strip, the contacts
+    where some strip slips beyond the linear part (or the law has none): the same sums as
+    :func:`race_contact`'s, to rounding.
+
+    Parameters
+    ----------
+    rows : ndarray (TRACTION_ROWS·TRACTION_PITCH,)
+        The TR_* rows (:mod:`simcore.kernels.layout`), filled by :func:`defer_strips`; written:
+        TR_FORCE_X, TR_FORCE_Y [N] and TR_MOMENT_X, _Y, _Z [N·m] in contact axes (xk, yk, zk),
+        and TR_LINEAR.
+    count : int
+        Contacts in the rows.
+    strip_nodes, strip_weights, strip_series, law, law_coefficients
+        As :func:`race_contact`.
+    """
+    n = TRACTION_PITCH
+    niu = law == TRACTION_NIU2017
+    mu_max = law_coefficients[0]
+    u_sat = law_coefficients[1]
+    for i in range(count):
+        linear, fx, fy, mx, my, mz = linear_strip_sums_at(
+            rows[TR_SLIP_X * n + i], rows[TR_SLIP_Y * n + i], rows[TR_SPIN_X * n + i],
+            rows[TR_SPIN_Y * n + i], rows[TR_SPIN_Z * n + i], rows[TR_LOAD * n + i],
+            rows[TR_ANGLE * n + i], rows[TR_RADIUS * n + i], rows[TR_HALF * n + i], mu_max,
+            u_sat, strip_series)
+        rows[TR_LINEAR * n + i] = 1.0 if linear and niu else 0.0
+        rows[TR_FORCE_X * n + i] = fx
+        rows[TR_FORCE_Y * n + i] = fy
+        rows[TR_MOMENT_X * n + i] = mx
+        rows[TR_MOMENT_Y * n + i] = my
+        rows[TR_MOMENT_Z * n + i] = mz
+    c0, shift, floor = traction_ratio_terms(law, law_coefficients)
+    for i in range(count):
+        if rows[TR_LINEAR * n + i] > 0.0:
+            continue
+        big_sx = rows[TR_SLIP_X * n + i]
+        big_sy = rows[TR_SLIP_Y * n + i]
+        big_wx = rows[TR_SPIN_X * n + i]
+        big_wy = rows[TR_SPIN_Y * n + i]
+        big_wz = rows[TR_SPIN_Z * n + i]
+        load = rows[TR_LOAD * n + i]
+        phi = rows[TR_ANGLE * n + i]
+        radius_def = rows[TR_RADIUS * n + i]
+        half = rows[TR_HALF * n + i]
+        fx = 0.0
+        fy = 0.0
+        mx = 0.0
+        my = 0.0
+        mz = 0.0
+        for k in range(strip_nodes.shape[0]):
+            cos_k, sin_k = cos_sin_series(strip_nodes[k] * phi)
+            c = radius_def * cos_k + half - radius_def
+            s = radius_def * sin_k
+            sx = big_sx + c * big_wy
+            sy = big_sy - c * big_wx + s * big_wz
+            q = sx * sx + sy * sy + shift
+            coef = -(c0 / math.sqrt(q if q > floor else floor)) * (load * strip_weights[k])
+            fx += coef * sx
+            fy += coef * sy
+            mx -= coef * c * sy
+            my += coef * c * sx
+            mz += coef * s * sy
+        rows[TR_FORCE_X * n + i] = fx
+        rows[TR_FORCE_Y * n + i] = fy
+        rows[TR_MOMENT_X * n + i] = mx
+        rows[TR_MOMENT_Y * n + i] = my
+        rows[TR_MOMENT_Z * n + i] = mz
+
+
+@inline_kernel
+def deferred_traction(rows, i):
+    """Contact ``i`` of the traction pass: its traction force on the ball [N] and moment on
+    the ball about its centre [N·m], inertial axes (xk = yk × zk, yk = (0, -erz, ery))."""
+    n = TRACTION_PITCH
+    zk0 = rows[TR_NORMAL * n + i]
+    zk1 = rows[(TR_NORMAL + 1) * n + i]
+    zk2 = rows[(TR_NORMAL + 2) * n + i]
+    yk1 = -rows[(TR_RADIAL + 1) * n + i]
+    yk2 = rows[TR_RADIAL * n + i]
+    xk0, xk1, xk2 = cross(0.0, yk1, yk2, zk0, zk1, zk2)
+    fx = rows[TR_FORCE_X * n + i]
+    fy = rows[TR_FORCE_Y * n + i]
+    mx = rows[TR_MOMENT_X * n + i]
+    my = rows[TR_MOMENT_Y * n + i]
+    mz = rows[TR_MOMENT_Z * n + i]
+    return (fx * xk0, fx * xk1 + fy * yk1, fx * xk2 + fy * yk2,
+            mx * xk0 + mz * zk0, mx * xk1 + my * yk1 + mz * zk1, mx * xk2 + my * yk2 + mz * zk2)
 
 
 def empty_contact_outputs():

@@ -99,7 +99,37 @@ DIAG_INTACT_APPROACH = _diag.field()  # the approach the intact surfaces would h
 DIAG_SPALL_SHARE = _diag.field()  # share of the Hertz footprint's load over a spall [-]
 DIAG_DEFECT_LEVER = _diag.field(3)  # ball centre -> point touching a defect [m]
 DIAG_DEFECT_NORMAL = _diag.field(3)  # unit line of that contact force [-]
+DIAG_TRACTION_DEFERRED = _diag.field()  # 1 when the strips went to the traction pass, else 0
 CONTACT_DIAG_SIZE = _diag.size
+
+# ---------------------------------------------------------------------------------------------
+# The right-hand side's traction pass (simcore.kernels.contact.strip_traction_pass)
+# ---------------------------------------------------------------------------------------------
+#: One row per quantity, one column per contact whose strips the pass sums, in a flat array
+#: with this constant pitch: the rows' offsets are then compile-time constants, and LLVM
+#: vectorises the pass's loops without run-time checks that the rows do not overlap.
+TRACTION_PITCH = 2 * MAX_BALLS
+_traction = Fields()
+TR_SLIP_X = _traction.field()  # S_x: slip of a point at the ball centre along xk [m/s]
+TR_SLIP_Y = _traction.field()  # S_y, along yk (rolling direction) [m/s]
+TR_SPIN_X = _traction.field()  # W_x: ball's angular velocity less the race's, along xk [rad/s]
+TR_SPIN_Y = _traction.field()  # W_y [rad/s]
+TR_SPIN_Z = _traction.field()  # W_z, along the contact normal zk [rad/s]
+TR_LOAD = _traction.field()  # Q [N]
+TR_ANGLE = _traction.field()  # φ = a/R, the ellipse's half-angle on the deformed surface [rad]
+TR_RADIUS = _traction.field()  # R, the deformed surface's radius across the groove [m]
+TR_HALF = _traction.field()  # D/2 [m]
+TR_FORCE_X = _traction.field()  # output: Σ strip force along xk [N]
+TR_FORCE_Y = _traction.field()  # along yk [N]
+TR_MOMENT_X = _traction.field()  # output: Σ strip moment about the ball centre, xk [N·m]
+TR_MOMENT_Y = _traction.field()  # yk [N·m]
+TR_MOMENT_Z = _traction.field()  # zk [N·m]
+TR_NORMAL = _traction.field(3)  # zk, inertial axes [-]
+TR_RADIAL = _traction.field(2)  # (ery, erz): the ball's radial unit vector at the race [-]
+TR_LINEAR = _traction.field()  # 1 where the closed form of the linear law holds, else 0
+TR_BALL = _traction.field()  # the ball's index j
+TR_RACE = _traction.field()  # RACE_INNER or RACE_OUTER
+TRACTION_ROWS = _traction.size
 
 # ---------------------------------------------------------------------------------------------
 # Ball pit (seed paper Sect. 2.2, Eqs. 10-16) and race spall records
@@ -339,6 +369,7 @@ W_BALL_ROWS = _work.field(12 * MAX_BALLS)  # the balls' positions, velocities, g
 W_LUBRICANT_ROWS = _work.field(13 * MAX_BALLS)  # the lubricant pass's inputs and outputs
 W_CONTACT_AXES = _work.field(4 * MAX_BALLS)  # each ball's inner and outer Hertz semi-axes
 #                                               (a, b) without a defect, this rhs call [m]
+W_TRACTION = _work.field(TRACTION_ROWS * TRACTION_PITCH)  # the traction pass's rows: TR_*
 W_PREVIOUS_LOAD = _work.field(2 * MAX_BALLS)  # each ball's contact load per race at the last
 #                                               accepted step (inner races first) [N]
 W_EVENTS = _work.size  # the log: EVENT_SIZE per event

@@ -5,7 +5,12 @@ from __future__ import annotations
 from simcore.kernels.antialias import filter_channels
 from simcore.kernels.ballset import ball_geometry, drag_knots
 from simcore.kernels.cage import guide_contact, pocket_contact
-from simcore.kernels.contact import healthy_contact_axes, race_contact
+from simcore.kernels.contact import (
+    deferred_traction,
+    healthy_contact_axes,
+    race_contact,
+    strip_traction_pass,
+)
 from simcore.kernels.defects import spall_position
 from simcore.kernels.jit import inline_kernel, rhs_kernel
 from simcore.kernels.layout import (
@@ -18,6 +23,7 @@ from simcore.kernels.layout import (
     DIAG_LOAD,
     DIAG_SEMI_MAJOR,
     DIAG_SEMI_MINOR,
+    DIAG_TRACTION_DEFERRED,
     GUIDE_NONE,
     GUIDE_OUTER,
     P_AXIAL_LOAD,
@@ -88,7 +94,11 @@ from simcore.kernels.layout import (
     S_RING_POS,
     S_RING_VEL,
     SPALL_SIZE,
+    TR_BALL,
+    TR_RACE,
     TRACTION_COEFFICIENTS,
+    TRACTION_PITCH,
+    TRACTION_ROWS,
     W_BALL_ROWS,
     W_CAGE_OMEGA,
     W_CONTACT_AXES,
@@ -99,6 +109,7 @@ from simcore.kernels.layout import (
     W_LUBRICANT_ROWS,
     W_MOMENT,
     W_POCKET_MOMENT,
+    W_TRACTION,
 )
 from simcore.kernels.lubricant import (
     ball_drag_at,
@@ -254,6 +265,10 @@ def bearing_rhs(t, y, p, work, dydt):
                          p[P_OUTER_GROOVE_CENTRE_AXIAL], p[P_OUTER_GROOVE_CENTRE_RADIUS], 8,
                          p[P_PITCH_DIAMETER], RACE_OUTER, p[P_OUTER_STIFFNESS],
                          p[P_RACE_DAMPING], p[P_OUTER_COMPLIANCE])
+    # The contacts whose traction strips the closed form does not sum go to one vectorised
+    # pass after the ball loop (strip_traction_pass): `deferred` of them.
+    traction = work[W_TRACTION:W_TRACTION + TRACTION_ROWS * TRACTION_PITCH]
+    deferred = 0
     for j in range(z):
         o = S_BALLS + BALL_STRIDE * j
         bp = y[o + B_POS:o + B_POS + 3]
@@ -275,7 +290,10 @@ def bearing_rhs(t, y, p, work, dydt):
                         RACE_INNER, p[P_INNER_STIFFNESS], p[P_RACE_DAMPING],
                         p[P_INNER_COMPLIANCE], nodes, weights, series, law, law_c, False, force,
                         moment, diag_i, bq, pit, spall, spall_at,
-                        (axes[0, j], axes[1, j])):
+                        (axes[0, j], axes[1, j]), traction_rows=traction, traction_column=deferred):
+            if diag_i[DIAG_TRACTION_DEFERRED] > 0.0:
+                traction[TR_BALL * TRACTION_PITCH + deferred] = j
+                deferred += 1
             fb0 += force[0]
             fb1 += force[1]
             fb2 += force[2]
@@ -291,7 +309,10 @@ def bearing_rhs(t, y, p, work, dydt):
                         RACE_OUTER, p[P_OUTER_STIFFNESS],
                         p[P_RACE_DAMPING], p[P_OUTER_COMPLIANCE], nodes, weights, series, law,
                         law_c, False, force, moment, diag_o, bq, pit, spall, spall_at,
-                        (axes[2, j], axes[3, j])):
+                        (axes[2, j], axes[3, j]), traction_rows=traction, traction_column=deferred):
+            if diag_o[DIAG_TRACTION_DEFERRED] > 0.0:
+                traction[TR_BALL * TRACTION_PITCH + deferred] = j
+                deferred += 1
             fb0 += force[0]
             fb1 += force[1]
             fb2 += force[2]
@@ -345,6 +366,24 @@ def bearing_rhs(t, y, p, work, dydt):
         dydt[o + B_OMEGA] = mb0 / j_ball
         dydt[o + B_OMEGA + 1] = mb1 / j_ball
         dydt[o + B_OMEGA + 2] = mb2 / j_ball
+
+    strip_traction_pass(traction, deferred, nodes, weights, series, law, law_c)
+    for i in range(deferred):
+        t0, t1, t2, m0, m1, m2 = deferred_traction(traction, i)
+        o = S_BALLS + BALL_STRIDE * int(traction[TR_BALL * TRACTION_PITCH + i])
+        dydt[o + B_VEL] += t0 / m_ball
+        dydt[o + B_VEL + 1] += t1 / m_ball
+        dydt[o + B_VEL + 2] += t2 / m_ball
+        dydt[o + B_OMEGA] += m0 / j_ball
+        dydt[o + B_OMEGA + 1] += m1 / j_ball
+        dydt[o + B_OMEGA + 2] += m2 / j_ball
+        if traction[TR_RACE * TRACTION_PITCH + i] == RACE_INNER:
+            ring_f0 -= t0
+            ring_f1 -= t1
+            ring_f2 -= t2
+        else:
+            house_f1 -= t1
+            house_f2 -= t2
 
     if lubricated:
         lubricant_pass(balls, lube, ring_pos, ring_vel, omega_i, housing_pos, housing_vel, p)

@@ -42,13 +42,24 @@ def traction_ratio(slip_speed_m_s, law, coefficients):
 
 
 @kernel
-def traction_ratio_sq(slip_speed_sq, law, coefficients):
-    """:func:`traction_ratio` from the squared slip speed u² (skips the square root where the
-    law does not need it)."""
-    c0 = coefficients[0]
+def traction_ratio_terms(law, coefficients):
+    """The law as (c0, shift, floor): μ(u)/u = c0/sqrt(max(u² + shift, floor)) [s/m].
+
+    One expression for both laws, without a branch on the slip (the form the right-hand side's
+    vectorised traction pass takes): TRACTION_NIU2017 is c0/sqrt(max(u², c1²)), which is c0/c1
+    below u = c1 (sqrt(c1²) = c1 exactly in IEEE arithmetic) and c0/u above; TRACTION_COULOMB
+    is c0/sqrt(u² + c1²).
+    """
     c1 = coefficients[1]
     if law == TRACTION_NIU2017:
-        if slip_speed_sq < c1 * c1:
-            return c0 / c1
-        return c0 / math.sqrt(slip_speed_sq)
-    return c0 / math.sqrt(slip_speed_sq + c1 * c1)
+        return coefficients[0], 0.0, c1 * c1
+    return coefficients[0], c1 * c1, 0.0
+
+
+@kernel
+def traction_ratio_sq(slip_speed_sq, law, coefficients):
+    """:func:`traction_ratio` from the squared slip speed u² [m²/s²], in the form of
+    :func:`traction_ratio_terms`."""
+    c0, shift, floor = traction_ratio_terms(law, coefficients)
+    q = slip_speed_sq + shift
+    return c0 / math.sqrt(q if q > floor else floor)
