@@ -25,7 +25,7 @@ from simcore.errors import InputError, check_number
 from simcore.hertz import Curvature, compliance, load_deflection_constant, solve_contact
 from simcore.kernels import layout as L
 from simcore.kernels.antialias import filtered_channels, set_at_rest, set_filter_parameters
-from simcore.kernels.defects import SPALL_REACH_WIDENING
+from simcore.kernels.defects import SPALL_LOG_MARGIN, SPALL_REACH_WIDENING
 from simcore.operating import (  # noqa: F401 - re-exported: the model's inputs
     SPEED_PROFILE_CODES,
     SPEED_PROFILE_KINDS,
@@ -559,6 +559,8 @@ def _spall_params(bearing: Bearing, spall: RaceSpall | None) -> np.ndarray:
     out[L.SPALL_MARGIN_ANGLE] = half_d / track_radius
     reach = out[L.SPALL_HALF_ANGLE] + out[L.SPALL_MARGIN_ANGLE] + SPALL_REACH_WIDENING
     out[L.SPALL_REACH_COS] = math.cos(reach) if reach < math.pi else -2.0
+    followed = reach + SPALL_LOG_MARGIN
+    out[L.SPALL_LOG_COS] = math.cos(followed) if followed < math.pi else -2.0
     return out
 
 

@@ -675,3 +675,20 @@ def test_runs_with_numba_jit_disabled():
     assert res["status"] == Status.SUCCESS
     assert res["err"] < 1e-5
     assert res["n_out"] == 21
+
+
+def test_the_finiteness_check_sees_every_nan_and_infinity():
+    """_all_finite counts |x| > FLOAT64_MAX without an early exit: NaN, +inf and -inf at any
+    position make it false; the largest finite value, the smallest subnormal and -0.0 do not."""
+    import sys
+
+    from simcore.integrator.explicit import _all_finite
+
+    edge = np.array([sys.float_info.max, -sys.float_info.max, 5e-324, -0.0, 0.0, 1.0])
+    assert _all_finite(edge)
+    assert _all_finite(np.empty(0))
+    for bad in (np.nan, np.inf, -np.inf):
+        for where in (0, 3, 151):
+            x = np.ones(152)
+            x[where] = bad
+            assert not _all_finite(x), (bad, where)

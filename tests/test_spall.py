@@ -165,3 +165,32 @@ def test_peak_acceleration_rises_with_the_spall_size(spall_runs, race):
     away, and the ball drops deeper."""
     p = [spall_runs[race, s] for s in (0.007, 0.014, 0.021)]
     assert p[0] < p[1] < p[2], p
+
+
+@pytest.mark.parametrize("race, azimuth", [("inner", 0.0), ("outer", 180.0)])
+def test_the_event_log_follows_only_balls_near_the_spall_and_loses_no_event(monkeypatch, race,
+                                                                            azimuth):
+    """The post-step log evaluates only the balls within the spall's reach plus
+    SPALL_LOG_MARGIN. It must log the same events, to the bit, as when it follows every ball
+    (margin beyond π): the log does not feed back into the dynamics, so the runs are the same
+    and only a ball entering the reach unseen could change an event's load dip."""
+    import simcore.model as model
+
+    bearing = load_bearing("cwru_6205_de")
+    op = OperatingPoint(1797.0, 0.0, 400.0)
+    options = ModelOptions(traction_saturation_speed_m_s=0.1)
+    qs = solve_quasistatic(bearing, 1797.0, 0.0, 400.0)
+    spall = RaceSpall(race, azimuth, 0.014 * INCH_M, 0.014 * INCH_M, CWRU_FAULT_DEPTH_M)
+
+    def run():
+        return simulate(bearing, op, duration_s=0.04, settle_s=0.0, fs_hz=12000.0,
+                        options=options, quasistatic=qs, race_spall=spall)
+
+    near = run()
+    monkeypatch.setattr(model, "SPALL_LOG_MARGIN", 4.0)
+    every = run()
+    assert every.params[L.P_SPALL + L.SPALL_LOG_COS] == -2.0
+    assert near.params[L.P_SPALL + L.SPALL_LOG_COS] > -1.0
+    assert near.events.shape[0] >= 2  # strikes of different balls
+    np.testing.assert_array_equal(near.events, every.events)
+    np.testing.assert_array_equal(near.final_state, every.final_state)

@@ -314,6 +314,12 @@ def footprint_removed_share(xi1, xi2, eta1, eta2):
 #: azimuth test of :func:`spall_offset` passes contacts on to the exact one [rad]: far above
 #: the rounding of a cosine, so that the cheap test never drops a contact the exact one keeps.
 SPALL_REACH_WIDENING = 1e-6
+#: How far beyond the spall's reach the event log (:func:`simcore.kernels.events.bearing_post_step`)
+#: follows a ball's load [rad]: a ball enters the reach from there, and the log needs its load
+#: at the accepted step before (the load dip). A ball orbits at about 0.4 of the shaft speed:
+#: covering 0.35 rad in one step would take a step of 4.6 ms at 1797 rpm, 0.4 ms at 20 000 rpm
+#: (the integrator's steps are microseconds).
+SPALL_LOG_MARGIN = 0.35
 
 
 @kernel

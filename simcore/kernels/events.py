@@ -15,6 +15,8 @@ import numpy as np
 from simcore.kernels.defects import spall_position
 from simcore.kernels.jit import kernel
 from simcore.kernels.layout import (
+    B_POS,
+    BALL_STRIDE,
     CONTACT_DIAG_SIZE,
     DIAG_DEFECT_ACTIVE,
     DIAG_INTACT_APPROACH,
@@ -40,8 +42,10 @@ from simcore.kernels.layout import (
     P_SPALL,
     RACE_INNER,
     RACE_OUTER,
+    S_BALLS,
     S_RING_POS,
     S_RING_VEL,
+    SPALL_LOG_COS,
     SPALL_RACE,
     SPALL_SIZE,
     W_DIAG_INNER,
@@ -70,6 +74,18 @@ def load_dip(start_load, min_load):
 
 
 @kernel
+def followed(y, j, race_pos, spall, spall_at):
+    """Whether the event log follows ball j's load at a race spall: its azimuth lies within
+    the spall's reach plus SPALL_LOG_MARGIN (the cosine test SPALL_LOG_COS). Balls farther away
+    cannot reach the spall before the next accepted step; their loads are not needed."""
+    o = S_BALLS + BALL_STRIDE * j
+    dy = y[o + B_POS + 1] - race_pos[1]
+    dz = y[o + B_POS + 2] - race_pos[2]
+    _, cos_s, sin_s = spall_at
+    return dz * cos_s - dy * sin_s >= spall[SPALL_LOG_COS] * math.sqrt(dy * dy + dz * dz)
+
+
+@kernel
 def bearing_post_step(t, y, p, work):
     """After every accepted step: renormalise the quaternions, then log defect contacts.
 
@@ -80,7 +96,8 @@ def bearing_post_step(t, y, p, work):
     contact) less the smallest load during it (absolute [N] and as a share of the load
     before). A graze dips by a per cent, a strike unloads the contact
     (:func:`simcore.simulate.strike_count` counts only events above a dip threshold). Each
-    candidate ball's load is remembered from step to step for that.
+    candidate ball's load is remembered from step to step for that; at a race spall only the
+    balls near it are followed (:func:`followed`): their contacts are the log's whole cost.
     Sampling at accepted steps resolves the peak to the step size, which the integrator shrinks
     to microseconds during an impact.
     """
@@ -119,7 +136,11 @@ def bearing_post_step(t, y, p, work):
         else:
             first = 0
             last = 0
+        race_pos = ring_pos if race == RACE_INNER else housing_pos
         for j in range(first, last):
+            if pit_ball < 0 and not followed(y, j, race_pos, spall, spall_at):
+                work[memory + j] = math.nan  # too far from the spall to strike it next step
+                continue
             if race == RACE_INNER:
                 ball_race_contact(p, y, j, RACE_INNER, ring_pos, ring_vel, omega_i, no_strips,
                                   no_strips, False, force, moment, diag, spall, spall_at)
@@ -129,7 +150,10 @@ def bearing_post_step(t, y, p, work):
             if diag[DIAG_DEFECT_ACTIVE] > 0.0 and diag[DIAG_INTACT_APPROACH] > 0.0:
                 active = True
                 load = max(load, diag[DIAG_LOAD])
-                start_load = max(start_load, work[memory + j])
+                previous = work[memory + j]
+                if math.isnan(previous):  # not followed at the step before (see followed)
+                    previous = diag[DIAG_LOAD]
+                start_load = max(start_load, previous)
                 min_load = min(min_load, diag[DIAG_LOAD])
             work[memory + j] = diag[DIAG_LOAD]
         slot = W_EVENT_OPEN + OPEN_SIZE * race

@@ -154,6 +154,8 @@ SPALL_MARGIN_ANGLE = _spall.field()  # a contact farther than this beyond the sp
 #                                       (D/2 on the track, as an angle) cannot reach it [rad]
 SPALL_REACH_COS = _spall.field()  # cos of that reach (half angle + margin) widened by
 #                                    SPALL_REACH_WIDENING, -2 from π on: the cheap azimuth test [-]
+SPALL_LOG_COS = _spall.field()  # cos of the reach plus SPALL_LOG_MARGIN, -2 from π on: the
+#                                  balls the event log follows (simcore.kernels.events) [-]
 SPALL_SIZE = _spall.size
 
 # ---------------------------------------------------------------------------------------------
