@@ -322,3 +322,51 @@ def test_pocket_film_squeeze_resists_the_approach_and_the_floor_holds():
         near = pocket_film_load(POCKET_FLOOR, 0.0, u, POCKET_FILM_R, POCKET_ETA)
         far = pocket_film_load((1.0 + ratio) * half_c, 0.0, u, POCKET_FILM_R, POCKET_ETA)
         assert got[1] == pytest.approx(-(near - far), rel=CLOSED_FORM_RTOL)
+
+
+def test_the_pocket_film_pass_gives_each_ball_its_own_film():
+    """pocket_film_pass (the right-hand side's vectorised loop over all balls, with a moving,
+    tilted cage) must give every ball what pocket_film gives it alone: the same formulas in
+    a vectorised loop, where fused multiply-adds may fall differently (1e-12 of the largest
+    component). A ball centred to round-off in its pocket gets nothing."""
+    from simcore.kernels.lubricant import pocket_film_pass
+    from simcore.kernels.rotations import quat_to_matrix
+
+    rng = np.random.default_rng(5)
+    z = 11
+    q = np.array([1.0, 0.4, 0.02, -0.03])
+    cage_r = np.zeros((3, 3))
+    quat_to_matrix(q / np.linalg.norm(q), cage_r)
+    cage_pos, cage_vel = rng.normal(0, 2e-6, 3), rng.normal(0, 0.01, 3)
+    cage_w = np.array([80.0, 0.3, -0.2])
+    pitch = L.FILM_PITCH
+    rows = np.full(L.FILM_ROWS * pitch, np.nan)
+    azimuths = 2 * np.pi * np.arange(z) / z
+    balls = []
+    for j, psi in enumerate(azimuths):
+        centre_body = POCKET_R * np.array([0.0, -math.sin(psi), math.cos(psi)])
+        offset = np.zeros(3) if j == 4 else rng.uniform(-0.6, 0.6, 3) * 0.5 * POCKET_C
+        pos = cage_pos + cage_r @ (centre_body + offset)
+        vel, omega = rng.normal(0, 0.05, 3), rng.normal(0, 500.0, 3)
+        for k in range(3):
+            rows[(L.FILM_BALL_POS + k) * pitch + j] = pos[k]
+            rows[(L.FILM_BALL_VEL + k) * pitch + j] = vel[k]
+            rows[(L.FILM_BALL_OMEGA + k) * pitch + j] = omega[k]
+        rows[L.FILM_HALF_DIAMETER * pitch + j] = 0.5 * POCKET_D
+        rows[L.FILM_POCKET_COS * pitch + j] = math.cos(psi)
+        rows[L.FILM_POCKET_SIN * pitch + j] = math.sin(psi)
+        balls.append((pos, vel, omega, psi))
+    pocket_film_pass(rows, z, tuple(cage_pos), tuple(cage_vel), tuple(cage_w),
+                     tuple(cage_r.ravel()), POCKET_R, POCKET_C, POCKET_FILM_R, POCKET_FLOOR,
+                     POCKET_ETA)
+    for j, (pos, vel, omega, psi) in enumerate(balls):
+        force, m_ball, m_cage = np.zeros(3), np.zeros(3), np.zeros(3)
+        pocket_film(pos, vel, omega, cage_pos, cage_vel, cage_w, cage_r, math.cos(psi),
+                    math.sin(psi), POCKET_R, 0.5 * POCKET_D, POCKET_C, POCKET_FILM_R,
+                    POCKET_FLOOR, POCKET_ETA, force, m_ball, m_cage)
+        got = [rows[(row + k) * pitch + j] for row in (L.FILM_FORCE, L.FILM_BALL_MOMENT,
+                                                         L.FILM_CAGE_MOMENT) for k in range(3)]
+        want = np.concatenate([force, m_ball, m_cage])
+        scale = np.max(np.abs(want))
+        assert (scale == 0.0) == (j == 4)  # ball 4 sits centred: no film force on it
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * scale)

@@ -23,18 +23,30 @@ def pocket_offset(ball_pos, cage_pos, cage_r, pocket_cos, pocket_sin, spherical,
     n0, n1, n2 : float
         Unit vector from there to the ball centre, inertial frame [-] (NaN at dist = 0).
     """
+    return pocket_offset_at(ball_pos[0], ball_pos[1], ball_pos[2], cage_pos[0], cage_pos[1],
+                            cage_pos[2], (cage_r[0, 0], cage_r[0, 1], cage_r[0, 2],
+                                          cage_r[1, 0], cage_r[1, 1], cage_r[1, 2],
+                                          cage_r[2, 0], cage_r[2, 1], cage_r[2, 2]),
+                            pocket_cos, pocket_sin, spherical, pocket_radius)
+
+
+@inline_kernel
+def pocket_offset_at(b0, b1, b2, c0, c1, c2, cage_r, pocket_cos, pocket_sin, spherical,
+                     pocket_radius):
+    """:func:`pocket_offset` on scalars: ball centre (b0, b1, b2) and cage centre (c0, c1, c2)
+    [m], ``cage_r`` the rotation matrix's nine entries row by row; the form the right-hand
+    side's vectorised pocket-film pass takes."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = cage_r
     # Ball centre in cage axes, relative to the pocket centre on the pitch circle.
-    rx = ball_pos[0] - cage_pos[0]
-    ry = ball_pos[1] - cage_pos[1]
-    rz = ball_pos[2] - cage_pos[2]
-    bx = cage_r[0, 0] * rx + cage_r[1, 0] * ry + cage_r[2, 0] * rz
-    by = cage_r[0, 1] * rx + cage_r[1, 1] * ry + cage_r[2, 1] * rz
-    bz = cage_r[0, 2] * rx + cage_r[1, 2] * ry + cage_r[2, 2] * rz
+    rx = b0 - c0
+    ry = b1 - c1
+    rz = b2 - c2
+    bx = r00 * rx + r10 * ry + r20 * rz
+    by = r01 * rx + r11 * ry + r21 * rz
+    bz = r02 * rx + r12 * ry + r22 * rz
     ay = -pocket_sin
     az = pocket_cos
-    along = by * ay + bz * az
-    if spherical:
-        along = pocket_radius  # distance from the pocket centre, not from its axis
+    along = pocket_radius if spherical else by * ay + bz * az
     px = bx
     py = by - along * ay
     pz = bz - along * az
@@ -43,9 +55,9 @@ def pocket_offset(ball_pos, cage_pos, cage_r, pocket_cos, pocket_sin, spherical,
     nbx = px / dist
     nby = py / dist
     nbz = pz / dist
-    n0 = cage_r[0, 0] * nbx + cage_r[0, 1] * nby + cage_r[0, 2] * nbz
-    n1 = cage_r[1, 0] * nbx + cage_r[1, 1] * nby + cage_r[1, 2] * nbz
-    n2 = cage_r[2, 0] * nbx + cage_r[2, 1] * nby + cage_r[2, 2] * nbz
+    n0 = r00 * nbx + r01 * nby + r02 * nbz
+    n1 = r10 * nbx + r11 * nby + r12 * nbz
+    n2 = r20 * nbx + r21 * nby + r22 * nbz
     return rx, ry, rz, dist, n0, n1, n2
 
 
@@ -57,11 +69,21 @@ def pocket_slip(ball_vel, ball_omega, cage_vel, cage_omega, rx, ry, rz, l0, l1, 
     The point is at the lever (l0, l1, l2) from the ball centre, which sits at (rx, ry, rz)
     from the cage centre; (n0, n1, n2) is the unit normal there. Inertial frame.
     """
-    s0, s1, s2 = cross(ball_omega[0], ball_omega[1], ball_omega[2], l0, l1, l2)
-    k0, k1, k2 = cross(cage_omega[0], cage_omega[1], cage_omega[2], rx + l0, ry + l1, rz + l2)
-    v0 = ball_vel[0] + s0 - cage_vel[0] - k0
-    v1 = ball_vel[1] + s1 - cage_vel[1] - k1
-    v2 = ball_vel[2] + s2 - cage_vel[2] - k2
+    return pocket_slip_at(ball_vel[0], ball_vel[1], ball_vel[2], ball_omega[0], ball_omega[1],
+                          ball_omega[2], cage_vel[0], cage_vel[1], cage_vel[2], cage_omega[0],
+                          cage_omega[1], cage_omega[2], rx, ry, rz, l0, l1, l2, n0, n1, n2)
+
+
+@inline_kernel
+def pocket_slip_at(bv0, bv1, bv2, bw0, bw1, bw2, cv0, cv1, cv2, cw0, cw1, cw2, rx, ry, rz, l0,
+                   l1, l2, n0, n1, n2):
+    """:func:`pocket_slip` on scalars: ball velocity (bv) and angular velocity (bw), cage
+    velocity (cv) and angular velocity (cw) [m/s, rad/s]."""
+    s0, s1, s2 = cross(bw0, bw1, bw2, l0, l1, l2)
+    k0, k1, k2 = cross(cw0, cw1, cw2, rx + l0, ry + l1, rz + l2)
+    v0 = bv0 + s0 - cv0 - k0
+    v1 = bv1 + s1 - cv1 - k1
+    v2 = bv2 + s2 - cv2 - k2
     vn = v0 * n0 + v1 * n1 + v2 * n2
     return v0 - vn * n0, v1 - vn * n1, v2 - vn * n2
 

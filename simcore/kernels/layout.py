@@ -132,6 +132,23 @@ TR_RACE = _traction.field()  # RACE_INNER or RACE_OUTER
 TRACTION_ROWS = _traction.size
 
 # ---------------------------------------------------------------------------------------------
+# The right-hand side's pocket-film pass (simcore.kernels.lubricant.pocket_film_pass)
+# ---------------------------------------------------------------------------------------------
+#: One row per quantity, one column per ball, constant pitch (as the traction pass's rows).
+FILM_PITCH = MAX_BALLS
+_film = Fields()
+FILM_BALL_POS = _film.field(3)  # ball centre [m]
+FILM_BALL_VEL = _film.field(3)  # [m/s]
+FILM_BALL_OMEGA = _film.field(3)  # inertial axes [rad/s]
+FILM_HALF_DIAMETER = _film.field()  # D_j/2 [m]
+FILM_POCKET_COS = _film.field()  # cos and sin of the ball's pocket azimuth in the cage [-]
+FILM_POCKET_SIN = _film.field()
+FILM_FORCE = _film.field(3)  # output: the film's force on the ball [N]
+FILM_BALL_MOMENT = _film.field(3)  # output: its moment on the ball about its centre [N·m]
+FILM_CAGE_MOMENT = _film.field(3)  # output: its moment on the cage about the cage centre [N·m]
+FILM_ROWS = _film.size
+
+# ---------------------------------------------------------------------------------------------
 # Ball pit (seed paper Sect. 2.2, Eqs. 10-16) and race spall records
 # ---------------------------------------------------------------------------------------------
 _pit = Fields()
@@ -372,6 +389,7 @@ W_LUBRICANT_ROWS = _work.field(13 * MAX_BALLS)  # the lubricant pass's inputs an
 W_CONTACT_AXES = _work.field(4 * MAX_BALLS)  # each ball's inner and outer Hertz semi-axes
 #                                               (a, b) without a defect, this rhs call [m]
 W_TRACTION = _work.field(TRACTION_ROWS * TRACTION_PITCH)  # the traction pass's rows: TR_*
+W_POCKET_FILM = _work.field(FILM_ROWS * FILM_PITCH)  # the pocket-film pass's rows: FILM_*
 W_PREVIOUS_LOAD = _work.field(2 * MAX_BALLS)  # each ball's contact load per race at the last
 #                                               accepted step (inner races first) [N]
 W_EVENTS = _work.size  # the log: EVENT_SIZE per event

@@ -22,11 +22,23 @@ from __future__ import annotations
 
 import math
 
-from simcore.kernels.cage import pocket_offset, pocket_slip
+from simcore.kernels.cage import pocket_offset_at, pocket_slip_at
 from simcore.kernels.contact import groove_offset_at
 from simcore.kernels.elementary import exp_bounded, log_positive, power_positive
 from simcore.kernels.jit import inline_kernel, kernel
-from simcore.kernels.layout import RACE_INNER
+from simcore.kernels.layout import (
+    FILM_BALL_MOMENT,
+    FILM_BALL_OMEGA,
+    FILM_BALL_POS,
+    FILM_BALL_VEL,
+    FILM_CAGE_MOMENT,
+    FILM_FORCE,
+    FILM_HALF_DIAMETER,
+    FILM_PITCH,
+    FILM_POCKET_COS,
+    FILM_POCKET_SIN,
+    RACE_INNER,
+)
 from simcore.kernels.rotations import cross
 
 #: The sphere's drag coefficient: Schiller & Naumann's C_D = (24/Re)·(1 + 0.15·Re^0.687) (1933;
@@ -342,7 +354,7 @@ def journal_film_force(ey, ez, vy, vz, journal_spin, bearing_spin, radius_m, wid
     return f_u * uy - f_v * uz, f_u * uz + f_v * uy, torque
 
 
-@kernel
+@inline_kernel
 def pocket_film_load(gap_m, gap_rate_m_s, entrainment_m_s, radius_m, viscosity_pa_s):
     """Normal load of the isoviscous-rigid film of one side of a spherical pocket [N].
 
@@ -373,7 +385,7 @@ def pocket_film_load(gap_m, gap_rate_m_s, entrainment_m_s, radius_m, viscosity_p
     return wedge - squeeze
 
 
-@kernel
+@inline_kernel
 def pocket_film_shear(gap_m, radius_m, half_diameter_m, viscosity_pa_s):
     """Couette shear coefficient of the gap of one side of a spherical pocket [N·s/m].
 
@@ -381,7 +393,7 @@ def pocket_film_shear(gap_m, radius_m, half_diameter_m, viscosity_pa_s):
     h(r) = h0 + r²/(2R) out to r = D/2 integrates to
     ``F = 2π·η·R·ln(1 + (D/2)²/(2R·h0))·v``; this returns F/v.
     """
-    return 2.0 * math.pi * viscosity_pa_s * radius_m * math.log(
+    return 2.0 * math.pi * viscosity_pa_s * radius_m * log_positive(
         1.0 + half_diameter_m * half_diameter_m / (2.0 * radius_m * gap_m))
 
 
@@ -419,55 +431,137 @@ def pocket_film(ball_pos, ball_vel, ball_omega, cage_pos, cage_vel, cage_omega, 
         on the ball about its centre and on the cage about its centre [N·m] (the cage receives
         -force).
     """
-    rx, ry, rz, dist, n0, n1, n2 = pocket_offset(ball_pos, cage_pos, cage_r, pocket_cos,
-                                                 pocket_sin, True, pocket_radius)
-    if not dist > 1e-12 * clearance:
-        return  # centred to round-off: no direction; the two sides' forces cancel there
-    w0, w1, w2 = cross(cage_omega[0], cage_omega[1], cage_omega[2], rx, ry, rz)
-    rate = ((ball_vel[0] - cage_vel[0] - w0) * n0 + (ball_vel[1] - cage_vel[1] - w1) * n1
-            + (ball_vel[2] - cage_vel[2] - w2) * n2)
-    half_c = 0.5 * clearance
-    normal = 0.0
-    for side in (1.0, -1.0):
-        gap = half_c - side * dist
-        if gap < gap_floor:
-            gap = gap_floor
-        l0 = side * half_diameter * n0
-        l1 = side * half_diameter * n1
-        l2 = side * half_diameter * n2
-        v0, v1, v2 = pocket_slip(ball_vel, ball_omega, cage_vel, cage_omega, rx, ry, rz, l0,
-                                 l1, l2, n0, n1, n2)
-        speed = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
-        # The near side's gap closes as e grows, the far side's opens. A liquid film carries no
-        # tension: where a side's load would pull (its gap opening faster than its wedge
-        # carries), the film cavitates and the side carries nothing (the Gümbel, or
-        # half-Sommerfeld, condition).
-        normal += side * max(pocket_film_load(gap, -side * rate, 0.5 * speed, film_radius,
-                                              viscosity_pa_s), 0.0)
-        shear = -pocket_film_shear(gap, film_radius, half_diameter, viscosity_pa_s)
-        g0 = shear * v0
-        g1 = shear * v1
-        g2 = shear * v2
-        force[0] += g0
-        force[1] += g1
-        force[2] += g2
-        m0, m1, m2 = cross(l0, l1, l2, g0, g1, g2)
-        moment_ball[0] += m0
-        moment_ball[1] += m1
-        moment_ball[2] += m2
-        e0, e1, e2 = cross(rx + l0, ry + l1, rz + l2, -g0, -g1, -g2)
-        moment_cage[0] += e0
-        moment_cage[1] += e1
-        moment_cage[2] += e2
-    # The pressure pushes the ball towards the pocket centre (-n) by the near side's load less
-    # the far side's, on a line through the ball centre.
-    f0 = -normal * n0
-    f1 = -normal * n1
-    f2 = -normal * n2
+    f0, f1, f2, mb0, mb1, mb2, mc0, mc1, mc2 = pocket_film_at(
+        ball_pos[0], ball_pos[1], ball_pos[2], ball_vel[0], ball_vel[1], ball_vel[2],
+        ball_omega[0], ball_omega[1], ball_omega[2], (cage_pos[0], cage_pos[1], cage_pos[2]),
+        (cage_vel[0], cage_vel[1], cage_vel[2]), (cage_omega[0], cage_omega[1], cage_omega[2]),
+        (cage_r[0, 0], cage_r[0, 1], cage_r[0, 2], cage_r[1, 0], cage_r[1, 1], cage_r[1, 2],
+         cage_r[2, 0], cage_r[2, 1], cage_r[2, 2]), pocket_cos, pocket_sin, pocket_radius,
+        half_diameter, clearance, film_radius, gap_floor, viscosity_pa_s)
     force[0] += f0
     force[1] += f1
     force[2] += f2
-    c0, c1, c2 = cross(rx, ry, rz, -f0, -f1, -f2)
-    moment_cage[0] += c0
-    moment_cage[1] += c1
-    moment_cage[2] += c2
+    moment_ball[0] += mb0
+    moment_ball[1] += mb1
+    moment_ball[2] += mb2
+    moment_cage[0] += mc0
+    moment_cage[1] += mc1
+    moment_cage[2] += mc2
+
+
+@inline_kernel
+def pocket_film_pass(rows, z, cage_pos, cage_vel, cage_omega, cage_r, pocket_radius, clearance,
+                     film_radius, gap_floor, viscosity_pa_s):
+    """:func:`pocket_film` of every ball in one loop that LLVM vectorises.
+
+    Parameters
+    ----------
+    rows : ndarray (FILM_ROWS·FILM_PITCH,)
+        The FILM_* rows (:mod:`simcore.kernels.layout`): the balls' centres, velocities,
+        angular velocities, half diameters and pocket azimuths in; the film's force on each
+        ball [N], and its moments on the ball and on the cage [N·m], out. The constant pitch
+        makes the rows' offsets compile-time constants: no run-time checks that they overlap.
+    z : int
+        Balls.
+    cage_pos, cage_vel, cage_omega : (float, float, float)
+        The cage's centre [m], velocity [m/s] and angular velocity (inertial axes) [rad/s].
+    cage_r : tuple of 9 float
+        Its rotation matrix (body -> inertial), row by row.
+    Others
+        As :func:`pocket_film`.
+    """
+    n = FILM_PITCH
+    for j in range(z):
+        out = pocket_film_at(
+            rows[FILM_BALL_POS * n + j], rows[(FILM_BALL_POS + 1) * n + j],
+            rows[(FILM_BALL_POS + 2) * n + j], rows[FILM_BALL_VEL * n + j],
+            rows[(FILM_BALL_VEL + 1) * n + j], rows[(FILM_BALL_VEL + 2) * n + j],
+            rows[FILM_BALL_OMEGA * n + j], rows[(FILM_BALL_OMEGA + 1) * n + j],
+            rows[(FILM_BALL_OMEGA + 2) * n + j], cage_pos, cage_vel, cage_omega, cage_r,
+            rows[FILM_POCKET_COS * n + j], rows[FILM_POCKET_SIN * n + j], pocket_radius,
+            rows[FILM_HALF_DIAMETER * n + j], clearance, film_radius, gap_floor,
+            viscosity_pa_s)
+        rows[FILM_FORCE * n + j] = out[0]
+        rows[(FILM_FORCE + 1) * n + j] = out[1]
+        rows[(FILM_FORCE + 2) * n + j] = out[2]
+        rows[FILM_BALL_MOMENT * n + j] = out[3]
+        rows[(FILM_BALL_MOMENT + 1) * n + j] = out[4]
+        rows[(FILM_BALL_MOMENT + 2) * n + j] = out[5]
+        rows[FILM_CAGE_MOMENT * n + j] = out[6]
+        rows[(FILM_CAGE_MOMENT + 1) * n + j] = out[7]
+        rows[(FILM_CAGE_MOMENT + 2) * n + j] = out[8]
+
+
+@inline_kernel
+def pocket_film_side(side, dist, rate, half_c, gap_floor, half_diameter, film_radius,
+                     viscosity_pa_s, bv, bw, cv, cw, rx, ry, rz, n0, n1, n2):
+    """One side of :func:`pocket_film_at` (``side`` +1 the near wall, -1 the far one): its
+    normal load along +n (0 where the film would pull) [N], and its shear force on the ball at
+    the lever (D/2)·side·n [N]."""
+    gap = half_c - side * dist
+    gap = gap if gap > gap_floor else gap_floor
+    l0 = side * half_diameter * n0
+    l1 = side * half_diameter * n1
+    l2 = side * half_diameter * n2
+    v0, v1, v2 = pocket_slip_at(bv[0], bv[1], bv[2], bw[0], bw[1], bw[2], cv[0], cv[1], cv[2],
+                                cw[0], cw[1], cw[2], rx, ry, rz, l0, l1, l2, n0, n1, n2)
+    speed = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+    # The near side's gap closes as e grows, the far side's opens. A liquid film carries no
+    # tension: where a side's load would pull (its gap opening faster than its wedge carries),
+    # the film cavitates and the side carries nothing (the Gümbel, or half-Sommerfeld,
+    # condition).
+    load = pocket_film_load(gap, -side * rate, 0.5 * speed, film_radius, viscosity_pa_s)
+    shear = -pocket_film_shear(gap, film_radius, half_diameter, viscosity_pa_s)
+    return side * (load if load > 0.0 else 0.0), shear * v0, shear * v1, shear * v2, l0, l1, l2
+
+
+@inline_kernel
+def pocket_film_at(b0, b1, b2, v0, v1, v2, w0, w1, w2, cage_pos, cage_vel, cage_omega, cage_r,
+                   pocket_cos, pocket_sin, pocket_radius, half_diameter, clearance, film_radius,
+                   gap_floor, viscosity_pa_s):
+    """:func:`pocket_film` on scalars (ball centre b, velocity v, angular velocity w [m, m/s,
+    rad/s]; the cage's as tuples, ``cage_r`` its rotation matrix's nine entries row by row),
+    without a branch: the form the right-hand side's vectorised pass takes.
+
+    Returns
+    -------
+    f0, f1, f2 : float
+        The film's force on the ball [N] (the cage receives -f).
+    mb0, mb1, mb2, mc0, mc1, mc2 : float
+        Its moments on the ball about its centre and on the cage about its centre [N·m].
+    """
+    rx, ry, rz, dist, n0, n1, n2 = pocket_offset_at(b0, b1, b2, cage_pos[0], cage_pos[1],
+                                                    cage_pos[2], cage_r, pocket_cos,
+                                                    pocket_sin, True, pocket_radius)
+    # Centred to round-off there is no direction; the two sides' forces cancel there.
+    centred = not dist > 1e-12 * clearance
+    if centred:
+        n0, n1, n2 = 0.0, 0.0, 0.0
+    cw0, cw1, cw2 = cage_omega
+    k0, k1, k2 = cross(cw0, cw1, cw2, rx, ry, rz)
+    rate = ((v0 - cage_vel[0] - k0) * n0 + (v1 - cage_vel[1] - k1) * n1
+            + (v2 - cage_vel[2] - k2) * n2)
+    half_c = 0.5 * clearance
+    bv = (v0, v1, v2)
+    bw = (w0, w1, w2)
+    q_near, g0, g1, g2, l0, l1, l2 = pocket_film_side(
+        1.0, dist, rate, half_c, gap_floor, half_diameter, film_radius, viscosity_pa_s, bv, bw,
+        cage_vel, cage_omega, rx, ry, rz, n0, n1, n2)
+    q_far, h0, h1, h2, k0, k1, k2 = pocket_film_side(
+        -1.0, dist, rate, half_c, gap_floor, half_diameter, film_radius, viscosity_pa_s, bv, bw,
+        cage_vel, cage_omega, rx, ry, rz, n0, n1, n2)
+    mb0, mb1, mb2 = cross(l0, l1, l2, g0, g1, g2)
+    mf0, mf1, mf2 = cross(k0, k1, k2, h0, h1, h2)
+    mc0, mc1, mc2 = cross(rx + l0, ry + l1, rz + l2, -g0, -g1, -g2)
+    me0, me1, me2 = cross(rx + k0, ry + k1, rz + k2, -h0, -h1, -h2)
+    # The pressure pushes the ball towards the pocket centre (-n) by the near side's load less
+    # the far side's, on a line through the ball centre.
+    normal = q_near + q_far
+    p0 = -normal * n0
+    p1 = -normal * n1
+    p2 = -normal * n2
+    c0, c1, c2 = cross(rx, ry, rz, -p0, -p1, -p2)
+    keep = 0.0 if centred else 1.0
+    return (keep * ((g0 + h0) + p0), keep * ((g1 + h1) + p1), keep * ((g2 + h2) + p2),
+            keep * (mb0 + mf0), keep * (mb1 + mf1), keep * (mb2 + mf2),
+            keep * ((mc0 + me0) + c0), keep * ((mc1 + me1) + c1), keep * ((mc2 + me2) + c2))

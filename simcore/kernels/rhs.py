@@ -24,6 +24,17 @@ from simcore.kernels.layout import (
     DIAG_SEMI_MAJOR,
     DIAG_SEMI_MINOR,
     DIAG_TRACTION_DEFERRED,
+    FILM_BALL_MOMENT,
+    FILM_BALL_OMEGA,
+    FILM_BALL_POS,
+    FILM_BALL_VEL,
+    FILM_CAGE_MOMENT,
+    FILM_FORCE,
+    FILM_HALF_DIAMETER,
+    FILM_PITCH,
+    FILM_POCKET_COS,
+    FILM_POCKET_SIN,
+    FILM_ROWS,
     GUIDE_NONE,
     GUIDE_OUTER,
     P_AXIAL_LOAD,
@@ -108,6 +119,7 @@ from simcore.kernels.layout import (
     W_HOUSING_ACCEL,
     W_LUBRICANT_ROWS,
     W_MOMENT,
+    W_POCKET_FILM,
     W_POCKET_MOMENT,
     W_TRACTION,
 )
@@ -115,7 +127,7 @@ from simcore.kernels.lubricant import (
     ball_drag_at,
     drag_factor,
     journal_film_force,
-    pocket_film,
+    pocket_film_pass,
     rolling_resistance_moment_at,
 )
 from simcore.kernels.rotations import cross, quat_derivative_body, quat_derivative_inertial
@@ -268,6 +280,7 @@ def bearing_rhs(t, y, p, work, dydt):
     # The contacts whose traction strips the closed form does not sum go to one vectorised
     # pass after the ball loop (strip_traction_pass): `deferred` of them.
     traction = work[W_TRACTION:W_TRACTION + TRACTION_ROWS * TRACTION_PITCH]
+    film = work[W_POCKET_FILM:W_POCKET_FILM + FILM_ROWS * FILM_PITCH]
     deferred = 0
     for j in range(z):
         o = S_BALLS + BALL_STRIDE * j
@@ -337,13 +350,15 @@ def bearing_rhs(t, y, p, work, dydt):
             p[P_POCKET_STIFFNESS], p[P_POCKET_DAMPING], p[P_POCKET_FRICTION],
             p[P_FRICTION_REG_SPEED], p[P_POCKET_SHAPE] == POCKET_SPHERICAL, p[P_POCKET_RADIUS],
             force, moment, cage_moment) > 0.0
-        if pocket_film_on:  # adds the pocket's oil film to the dry contact's force and moments
-            pocket_film(bp, bv, bw, cage_pos, cage_vel, cage_w, cage_r,
-                        p[P_POCKET_AZIMUTH + z + j], p[P_POCKET_AZIMUTH + 2 * z + j],
-                        p[P_POCKET_RADIUS], 0.5 * d_j, p[P_POCKET_CLEARANCE],
-                        p[P_POCKET_FILM_RADIUS], p[P_POCKET_FILM_FLOOR],
-                        p[P_POCKET_FILM_VISCOSITY], force, moment, cage_moment)
-        if in_pocket or pocket_film_on:
+        if pocket_film_on:  # the pocket's oil film: in the pass after this loop
+            for k in range(3):
+                film[(FILM_BALL_POS + k) * FILM_PITCH + j] = bp[k]
+                film[(FILM_BALL_VEL + k) * FILM_PITCH + j] = bv[k]
+                film[(FILM_BALL_OMEGA + k) * FILM_PITCH + j] = bw[k]
+            film[FILM_HALF_DIAMETER * FILM_PITCH + j] = 0.5 * d_j
+            film[FILM_POCKET_COS * FILM_PITCH + j] = p[P_POCKET_AZIMUTH + z + j]
+            film[FILM_POCKET_SIN * FILM_PITCH + j] = p[P_POCKET_AZIMUTH + 2 * z + j]
+        if in_pocket:
             fb0 += force[0]
             fb1 += force[1]
             fb2 += force[2]
@@ -367,6 +382,26 @@ def bearing_rhs(t, y, p, work, dydt):
         dydt[o + B_OMEGA + 1] = mb1 / j_ball
         dydt[o + B_OMEGA + 2] = mb2 / j_ball
 
+    if pocket_film_on:
+        pocket_film_pass(film, z, (cage_pos[0], cage_pos[1], cage_pos[2]),
+                         (cage_vel[0], cage_vel[1], cage_vel[2]),
+                         (cage_w[0], cage_w[1], cage_w[2]),
+                         (cage_r[0, 0], cage_r[0, 1], cage_r[0, 2], cage_r[1, 0], cage_r[1, 1],
+                          cage_r[1, 2], cage_r[2, 0], cage_r[2, 1], cage_r[2, 2]),
+                         p[P_POCKET_RADIUS], p[P_POCKET_CLEARANCE], p[P_POCKET_FILM_RADIUS],
+                         p[P_POCKET_FILM_FLOOR], p[P_POCKET_FILM_VISCOSITY])
+        for j in range(z):
+            o = S_BALLS + BALL_STRIDE * j
+            for k in range(3):
+                f_k = film[(FILM_FORCE + k) * FILM_PITCH + j]
+                dydt[o + B_VEL + k] += f_k / m_ball
+                dydt[o + B_OMEGA + k] += film[(FILM_BALL_MOMENT + k) * FILM_PITCH + j] / j_ball
+            cage_f0 -= film[FILM_FORCE * FILM_PITCH + j]
+            cage_f1 -= film[(FILM_FORCE + 1) * FILM_PITCH + j]
+            cage_f2 -= film[(FILM_FORCE + 2) * FILM_PITCH + j]
+            cage_m0 += film[FILM_CAGE_MOMENT * FILM_PITCH + j]
+            cage_m1 += film[(FILM_CAGE_MOMENT + 1) * FILM_PITCH + j]
+            cage_m2 += film[(FILM_CAGE_MOMENT + 2) * FILM_PITCH + j]
     strip_traction_pass(traction, deferred, nodes, weights, series, law, law_c)
     for i in range(deferred):
         t0, t1, t2, m0, m1, m2 = deferred_traction(traction, i)
