@@ -8,10 +8,13 @@ from simcore.kernels.jit import inline_kernel, kernel
 from simcore.kernels.rotations import cross
 
 
-@kernel
-def pocket_offset(ball_pos, cage_pos, cage_r, pocket_cos, pocket_sin, spherical,
-                  pocket_radius):
-    """Where a ball sits in its pocket.
+@inline_kernel
+def pocket_offset_at(b0, b1, b2, c0, c1, c2, cage_r, pocket_cos, pocket_sin, spherical,
+                     pocket_radius):
+    """Where a ball sits in its pocket, from the ball centre (b0, b1, b2) and the cage centre
+    (c0, c1, c2) [m], ``cage_r`` the cage's rotation matrix (body -> inertial), its nine
+    entries row by row. On scalars: the form the right-hand side's vectorised pocket-film pass
+    takes.
 
     Returns
     -------
@@ -23,19 +26,6 @@ def pocket_offset(ball_pos, cage_pos, cage_r, pocket_cos, pocket_sin, spherical,
     n0, n1, n2 : float
         Unit vector from there to the ball centre, inertial frame [-] (NaN at dist = 0).
     """
-    return pocket_offset_at(ball_pos[0], ball_pos[1], ball_pos[2], cage_pos[0], cage_pos[1],
-                            cage_pos[2], (cage_r[0, 0], cage_r[0, 1], cage_r[0, 2],
-                                          cage_r[1, 0], cage_r[1, 1], cage_r[1, 2],
-                                          cage_r[2, 0], cage_r[2, 1], cage_r[2, 2]),
-                            pocket_cos, pocket_sin, spherical, pocket_radius)
-
-
-@inline_kernel
-def pocket_offset_at(b0, b1, b2, c0, c1, c2, cage_r, pocket_cos, pocket_sin, spherical,
-                     pocket_radius):
-    """:func:`pocket_offset` on scalars: ball centre (b0, b1, b2) and cage centre (c0, c1, c2)
-    [m], ``cage_r`` the rotation matrix's nine entries row by row; the form the right-hand
-    side's vectorised pocket-film pass takes."""
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = cage_r
     # Ball centre in cage axes, relative to the pocket centre on the pitch circle.
     rx = b0 - c0
@@ -61,24 +51,16 @@ def pocket_offset_at(b0, b1, b2, c0, c1, c2, cage_r, pocket_cos, pocket_sin, sph
     return rx, ry, rz, dist, n0, n1, n2
 
 
-@kernel
-def pocket_slip(ball_vel, ball_omega, cage_vel, cage_omega, rx, ry, rz, l0, l1, l2, n0, n1,
-                n2):
-    """Sliding velocity of the ball's surface over its pocket at a point, tangential part [m/s].
-
-    The point is at the lever (l0, l1, l2) from the ball centre, which sits at (rx, ry, rz)
-    from the cage centre; (n0, n1, n2) is the unit normal there. Inertial frame.
-    """
-    return pocket_slip_at(ball_vel[0], ball_vel[1], ball_vel[2], ball_omega[0], ball_omega[1],
-                          ball_omega[2], cage_vel[0], cage_vel[1], cage_vel[2], cage_omega[0],
-                          cage_omega[1], cage_omega[2], rx, ry, rz, l0, l1, l2, n0, n1, n2)
-
-
 @inline_kernel
 def pocket_slip_at(bv0, bv1, bv2, bw0, bw1, bw2, cv0, cv1, cv2, cw0, cw1, cw2, rx, ry, rz, l0,
                    l1, l2, n0, n1, n2):
-    """:func:`pocket_slip` on scalars: ball velocity (bv) and angular velocity (bw), cage
-    velocity (cv) and angular velocity (cw) [m/s, rad/s]."""
+    """Sliding velocity of the ball's surface over its pocket at a point, tangential part
+    [m/s], inertial frame.
+
+    The point is at the lever (l0, l1, l2) from the ball centre, which sits at (rx, ry, rz)
+    from the cage centre [m]; (n0, n1, n2) is the unit normal there. bv and bw are the ball's
+    velocity and angular velocity, cv and cw the cage's [m/s, rad/s].
+    """
     s0, s1, s2 = cross(bw0, bw1, bw2, l0, l1, l2)
     k0, k1, k2 = cross(cw0, cw1, cw2, rx + l0, ry + l1, rz + l2)
     v0 = bv0 + s0 - cv0 - k0
@@ -133,8 +115,11 @@ def pocket_contact(ball_pos, ball_vel, ball_omega, cage_pos, cage_vel, cage_omeg
         force[i] = 0.0
         moment_ball[i] = 0.0
         moment_cage[i] = 0.0
-    rx, ry, rz, dist, n0, n1, n2 = pocket_offset(ball_pos, cage_pos, cage_r, pocket_cos,
-                                                 pocket_sin, spherical, pocket_radius)
+    rx, ry, rz, dist, n0, n1, n2 = pocket_offset_at(
+        ball_pos[0], ball_pos[1], ball_pos[2], cage_pos[0], cage_pos[1], cage_pos[2],
+        (cage_r[0, 0], cage_r[0, 1], cage_r[0, 2], cage_r[1, 0], cage_r[1, 1], cage_r[1, 2],
+         cage_r[2, 0], cage_r[2, 1], cage_r[2, 2]), pocket_cos, pocket_sin, spherical,
+        pocket_radius)
     delta = dist - 0.5 * clearance
     if delta <= 0.0:
         return 0.0
@@ -160,8 +145,10 @@ def pocket_contact(ball_pos, ball_vel, ball_omega, cage_pos, cage_vel, cage_omeg
         l0 = half_diameter * n0
         l1 = half_diameter * n1
         l2 = half_diameter * n2
-        v0, v1, v2 = pocket_slip(ball_vel, ball_omega, cage_vel, cage_omega, rx, ry, rz, l0,
-                                 l1, l2, n0, n1, n2)
+        v0, v1, v2 = pocket_slip_at(ball_vel[0], ball_vel[1], ball_vel[2], ball_omega[0],
+                                    ball_omega[1], ball_omega[2], cage_vel[0], cage_vel[1],
+                                    cage_vel[2], cage_omega[0], cage_omega[1], cage_omega[2],
+                                    rx, ry, rz, l0, l1, l2, n0, n1, n2)
         scale = -friction * load / math.sqrt(v0 * v0 + v1 * v1 + v2 * v2 + reg_speed * reg_speed)
         g0 = scale * v0
         g1 = scale * v1
