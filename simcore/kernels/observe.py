@@ -57,7 +57,7 @@ from simcore.kernels.layout import (
     W_MOMENT,
 )
 from simcore.kernels.speed import ring_speed
-from simcore.kernels.state import ball_race_contact, cage_rotation, housing_state, strip_rule
+from simcore.kernels.state import ball_race_contact, cage_rotation, housing_state
 from simcore.kernels.unmanaged import unmanaged
 
 
@@ -70,7 +70,9 @@ def bearing_observe(t, y, p, work, out):
     work = unmanaged(work)
     out = unmanaged(out)
     z = int(p[P_BALLS])
-    nodes, weights = strip_rule(p)
+    # No traction strips: the row holds no traction force, and the contact's slips and rolling
+    # centres are written before its strips are summed (so the row is the same without them).
+    no_strips = p[0:0]
     for ch in range(N_CHANNELS):
         out[O_CHANNELS + ch] = math.nan  # not recorded
     for slot in range(int(p[P_FILTER_CHANNELS])):
@@ -99,10 +101,10 @@ def bearing_observe(t, y, p, work, out):
         bp = y[o + B_POS:o + B_POS + 3]
         bv = y[o + B_VEL:o + B_VEL + 3]
         bw = y[o + B_OMEGA:o + B_OMEGA + 3]
-        ball_race_contact(p, y, j, RACE_INNER, ring_pos, ring_vel, omega_i, nodes, weights, True,
-                          force, moment, diag_i, spall, spall_at)
-        ball_race_contact(p, y, j, RACE_OUTER, housing_pos, housing_vel, 0.0, nodes, weights,
-                          True, force, moment, diag_o, spall, spall_at)
+        ball_race_contact(p, y, j, RACE_INNER, ring_pos, ring_vel, omega_i, no_strips, no_strips,
+                          True, force, moment, diag_i, spall, spall_at)
+        ball_race_contact(p, y, j, RACE_OUTER, housing_pos, housing_vel, 0.0, no_strips,
+                          no_strips, True, force, moment, diag_o, spall, spall_at)
         out[ob + OB_LOAD_INNER] = diag_i[1]
         out[ob + OB_LOAD_OUTER] = diag_o[1]
         out[ob + OB_ALPHA_INNER] = diag_i[2]
