@@ -129,7 +129,7 @@ def pocket_contact(ball_pos, ball_vel, ball_omega, cage_pos, cage_vel, cage_omeg
     rel1 = ball_vel[1] - cage_vel[1] - w1
     rel2 = ball_vel[2] - cage_vel[2] - w2
     rate = rel0 * n0 + rel1 * n1 + rel2 * n2
-    load = stiffness * delta**1.5 * (1.0 + damping * rate)
+    load = stiffness * delta * math.sqrt(delta) * (1.0 + damping * rate)
     if load < 0.0:
         load = 0.0
     f0 = -load * n0

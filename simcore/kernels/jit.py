@@ -45,3 +45,17 @@ inline_kernel = cached_njit(SOURCE_FILES, error_model="numpy", inline="always")
 #: x/c below 1): the defect kernels, which the right-hand side calls, stay strict.
 RHS_FASTMATH = frozenset({"arcp", "contract"})
 rhs_kernel = cached_njit(SOURCE_FILES, error_model="numpy", fastmath=set(RHS_FASTMATH))
+
+#: The vector width (float64 lanes) LLVM gives the right-hand side's vectorised passes on
+#: AVX2 and AVX-512 machines (it prefers 256-bit vectors): a pass over n columns runs n // 4
+#: vector iterations and n % 4 scalar ones, each scalar one costing about a vector one. The
+#: passes pad their columns to a multiple of it (:func:`lanes_padded`, the extra columns
+#: copies of the first, their results unused): 14 balls then take 4 vector iterations, not 3
+#: and 2 scalar ones.
+VECTOR_LANES = 4
+
+
+@inline_kernel
+def lanes_padded(n):
+    """n rounded up to a multiple of :data:`VECTOR_LANES`."""
+    return (n + VECTOR_LANES - 1) // VECTOR_LANES * VECTOR_LANES

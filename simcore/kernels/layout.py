@@ -109,7 +109,7 @@ CONTACT_DIAG_SIZE = _diag.size
 #: with this constant pitch: the rows' offsets are then compile-time constants, and LLVM
 #: vectorises the pass's loops without run-time checks that the rows do not overlap.
 TRACTION_PITCH = 2 * MAX_BALLS
-_traction = Fields()
+_traction = Fields()  # the pass's inputs first (it pads them: all rows before TR_FORCE_X)
 TR_SLIP_X = _traction.field()  # S_x: slip of a point at the ball centre along xk [m/s]
 TR_SLIP_Y = _traction.field()  # S_y, along yk (rolling direction) [m/s]
 TR_SPIN_X = _traction.field()  # W_x: ball's angular velocity less the race's, along xk [rad/s]
@@ -136,7 +136,7 @@ TRACTION_ROWS = _traction.size
 # ---------------------------------------------------------------------------------------------
 #: One row per quantity, one column per ball, constant pitch (as the traction pass's rows).
 FILM_PITCH = MAX_BALLS
-_film = Fields()
+_film = Fields()  # the pass's inputs first (it pads them: all rows before FILM_FORCE)
 FILM_BALL_POS = _film.field(3)  # ball centre [m]
 FILM_BALL_VEL = _film.field(3)  # [m/s]
 FILM_BALL_OMEGA = _film.field(3)  # inertial axes [rad/s]

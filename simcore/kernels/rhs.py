@@ -12,7 +12,7 @@ from simcore.kernels.contact import (
     strip_traction_pass,
 )
 from simcore.kernels.defects import spall_position
-from simcore.kernels.jit import inline_kernel, rhs_kernel
+from simcore.kernels.jit import VECTOR_LANES, inline_kernel, lanes_padded, rhs_kernel
 from simcore.kernels.layout import (
     B_OMEGA,
     B_POS,
@@ -37,6 +37,7 @@ from simcore.kernels.layout import (
     FILM_ROWS,
     GUIDE_NONE,
     GUIDE_OUTER,
+    MAX_BALLS,
     P_AXIAL_LOAD,
     P_BALL_INERTIA,
     P_BALL_MASS,
@@ -140,6 +141,9 @@ from simcore.kernels.state import (
     strip_series,
 )
 from simcore.kernels.unmanaged import unmanaged
+
+# The padded passes (lanes_padded) fit the work array's MAX_BALLS columns.
+assert MAX_BALLS % VECTOR_LANES == 0
 
 
 @inline_kernel
@@ -257,9 +261,11 @@ def bearing_rhs(t, y, p, work, dydt):
     spall_at = spall_position(y, spall)
     # The Hertz ellipses of every ball's two contacts without a defect, in loops that LLVM
     # vectorises (two powers a contact, calls that would keep the ball loop scalar).
-    balls = work[W_BALL_ROWS:W_BALL_ROWS + 12 * z].reshape((12, z))
-    lube = work[W_LUBRICANT_ROWS:W_LUBRICANT_ROWS + 13 * z].reshape((13, z))
-    axes = work[W_CONTACT_AXES:W_CONTACT_AXES + 4 * z].reshape((4, z))
+    # The passes' columns padded to whole vectors (lanes_padded: copies of ball 0, unused).
+    padded = lanes_padded(z)
+    balls = work[W_BALL_ROWS:W_BALL_ROWS + 12 * padded].reshape((12, padded))
+    lube = work[W_LUBRICANT_ROWS:W_LUBRICANT_ROWS + 13 * padded].reshape((13, padded))
+    axes = work[W_CONTACT_AXES:W_CONTACT_AXES + 4 * padded].reshape((4, padded))
     for j in range(z):
         o = S_BALLS + BALL_STRIDE * j
         for k in range(3):
@@ -267,6 +273,9 @@ def bearing_rhs(t, y, p, work, dydt):
             balls[3 + k, j] = y[o + B_VEL + k]
             balls[9 + k, j] = y[o + B_OMEGA + k]
         balls[6, j], balls[7, j], balls[8, j] = ball_geometry(p, j)
+    for j in range(z, padded):
+        for k in range(12):
+            balls[k, j] = balls[k, 0]
     healthy_contact_axes(balls, axes, 0, (ring_pos[0], ring_pos[1], ring_pos[2]),
                          (ring_vel[0], ring_vel[1], ring_vel[2]),
                          p[P_INNER_GROOVE_CENTRE_AXIAL], p[P_INNER_GROOVE_CENTRE_RADIUS], 7,
@@ -421,6 +430,9 @@ def bearing_rhs(t, y, p, work, dydt):
             house_f2 -= t2
 
     if lubricated:
+        for j in range(z, padded):
+            for k in range(7):
+                lube[k, j] = lube[k, 0]
         lubricant_pass(balls, lube, ring_pos, ring_vel, omega_i, housing_pos, housing_vel, p)
         for j in range(z):
             o = S_BALLS + BALL_STRIDE * j
