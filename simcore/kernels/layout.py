@@ -132,6 +132,23 @@ TR_RACE = _traction.field()  # RACE_INNER or RACE_OUTER
 TRACTION_ROWS = _traction.size
 
 # ---------------------------------------------------------------------------------------------
+# The right-hand side's lubricant pass (simcore.kernels.rhs.lubricant_pass)
+# ---------------------------------------------------------------------------------------------
+#: One row per quantity, one column per ball, constant pitch (as the traction pass's rows).
+LUBE_PITCH = MAX_BALLS
+_lube = Fields()  # the pass's inputs first (it pads them: all rows before LUBE_MOMENT)
+LUBE_BALL_POS = _lube.field(3)  # ball centre [m]
+LUBE_BALL_VEL = _lube.field(3)  # [m/s]
+LUBE_BALL_OMEGA = _lube.field(3)  # inertial axes [rad/s]
+LUBE_DIAMETER = _lube.field()  # D_j [m]
+LUBE_INNER = _lube.field(3)  # the inner contact's load [N] and semi-axes a, b [m]
+LUBE_OUTER = _lube.field(3)  # the outer contact's
+LUBE_DRAG_FACTOR = _lube.field()  # the drag's random factor [-]
+LUBE_MOMENT = _lube.field(3)  # output: both contacts' rolling-resistance moment [N·m]
+LUBE_DRAG = _lube.field(3)  # output: the oil-air mixture's drag on the ball [N]
+LUBE_ROWS = _lube.size
+
+# ---------------------------------------------------------------------------------------------
 # The right-hand side's pocket-film pass (simcore.kernels.lubricant.pocket_film_pass)
 # ---------------------------------------------------------------------------------------------
 #: One row per quantity, one column per ball, constant pitch (as the traction pass's rows).
@@ -385,7 +402,7 @@ W_EVENT_OPEN = _work.field(2 * OPEN_SIZE)  # the open contact of each race (OPEN
 W_BALL_ROWS = _work.field(12 * MAX_BALLS)  # the balls' positions, velocities, geometry and
 #                             angular velocities as rows (12, z), for the Hertz and lubricant
 #                             passes [m, m/s, -, rad/s]
-W_LUBRICANT_ROWS = _work.field(13 * MAX_BALLS)  # the lubricant pass's inputs and outputs
+W_LUBRICANT_ROWS = _work.field(LUBE_ROWS * LUBE_PITCH)  # the lubricant pass's rows: LUBE_*
 W_CONTACT_AXES = _work.field(4 * MAX_BALLS)  # each ball's inner and outer Hertz semi-axes
 #                                               (a, b) without a defect, this rhs call [m]
 W_TRACTION = _work.field(TRACTION_ROWS * TRACTION_PITCH)  # the traction pass's rows: TR_*

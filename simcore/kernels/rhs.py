@@ -37,6 +37,17 @@ from simcore.kernels.layout import (
     FILM_ROWS,
     GUIDE_NONE,
     GUIDE_OUTER,
+    LUBE_BALL_OMEGA,
+    LUBE_BALL_POS,
+    LUBE_BALL_VEL,
+    LUBE_DIAMETER,
+    LUBE_DRAG,
+    LUBE_DRAG_FACTOR,
+    LUBE_INNER,
+    LUBE_MOMENT,
+    LUBE_OUTER,
+    LUBE_PITCH,
+    LUBE_ROWS,
     MAX_BALLS,
     P_AXIAL_LOAD,
     P_BALL_INERTIA,
@@ -147,17 +158,17 @@ assert MAX_BALLS % VECTOR_LANES == 0
 
 
 @inline_kernel
-def lubricant_pass(balls, lube, ring_pos, ring_vel, ring_spin, housing_pos, housing_vel, p):
+def lubricant_pass(rows, z, ring_pos, ring_vel, ring_spin, housing_pos, housing_vel, p):
     """The EHL rolling resistance of every ball's two contacts and the drag of the oil-air
     mixture on it, in one straight-line loop over the balls that LLVM vectorises (the
     logarithms, exponentials and powers written out, :mod:`simcore.kernels.elementary`).
 
-    ``balls`` holds the rows of the Hertz pass (centre, velocity, D_j, groove factors) and the
-    angular velocities in rows 9-11; ``lube`` rows 0-6 hold the inner and outer contacts' load
-    [N] and semi-axes a, b [m] and the drag factor [-]. Written: rows 7-9 the rolling
-    resistance's moment on the ball [N·m], rows 10-12 the drag on it [N]. The drag's reaction
-    goes into the cavity's fluid (and from there to the housing's mount), not a body here; the
-    rolling resistance's force stays on the contact normal (no reaction on the races).
+    ``rows`` are the LUBE_* rows (:mod:`simcore.kernels.layout`), constant pitch: the balls'
+    motion and diameter, both contacts' load [N] and semi-axes [m] and the drag's random
+    factor [-] in; the rolling resistance's moment on each ball [N·m] and the drag on it [N]
+    out. The drag's reaction goes into the cavity's fluid (and from there to the housing's
+    mount), not a body here; the rolling resistance's force stays on the contact normal (no
+    reaction on the races).
     """
     rp0, rp1, rp2 = ring_pos[0], ring_pos[1], ring_pos[2]
     rv0, rv1, rv2 = ring_vel[0], ring_vel[1], ring_vel[2]
@@ -174,26 +185,40 @@ def lubricant_pass(balls, lube, ring_pos, ring_vel, ring_spin, housing_pos, hous
     alpha_pv = p[P_PRESSURE_VISCOSITY]
     rho_e = p[P_DRAG_DENSITY]
     mu_e = p[P_DRAG_VISCOSITY]
-    for j in range(balls.shape[1]):
-        b0, b1, b2 = balls[0, j], balls[1, j], balls[2, j]
-        v0, v1, v2 = balls[3, j], balls[4, j], balls[5, j]
-        w0, w1, w2 = balls[9, j], balls[10, j], balls[11, j]
-        d_j = balls[6, j]
+    n = LUBE_PITCH
+    padded = lanes_padded(z)
+    for j in range(z, padded):  # whole vectors: copies of ball 0, results unused
+        for row in range(LUBE_MOMENT):
+            rows[row * n + j] = rows[row * n]
+    for j in range(padded):
+        b0 = rows[LUBE_BALL_POS * n + j]
+        b1 = rows[(LUBE_BALL_POS + 1) * n + j]
+        b2 = rows[(LUBE_BALL_POS + 2) * n + j]
+        v0 = rows[LUBE_BALL_VEL * n + j]
+        v1 = rows[(LUBE_BALL_VEL + 1) * n + j]
+        v2 = rows[(LUBE_BALL_VEL + 2) * n + j]
+        w0 = rows[LUBE_BALL_OMEGA * n + j]
+        w1 = rows[(LUBE_BALL_OMEGA + 1) * n + j]
+        w2 = rows[(LUBE_BALL_OMEGA + 2) * n + j]
+        d_j = rows[LUBE_DIAMETER * n + j]
         mi0, mi1, mi2 = rolling_resistance_moment_at(
             b0, b1, b2, v0, v1, v2, w0, w1, w2, rp0, rp1, rp2, rv0, rv1, rv2, ring_spin,
-            gca_i, gcr_i, d_j, dm, RACE_INNER, lube[0, j], lube[1, j], lube[2, j], comp_i,
-            eta0, alpha_pv)
+            gca_i, gcr_i, d_j, dm, RACE_INNER, rows[LUBE_INNER * n + j],
+            rows[(LUBE_INNER + 1) * n + j], rows[(LUBE_INNER + 2) * n + j], comp_i, eta0,
+            alpha_pv)
         mo0, mo1, mo2 = rolling_resistance_moment_at(
             b0, b1, b2, v0, v1, v2, w0, w1, w2, hp0, hp1, hp2, hv0, hv1, hv2, 0.0,
-            gca_o, gcr_o, d_j, dm, RACE_OUTER, lube[3, j], lube[4, j], lube[5, j], comp_o,
-            eta0, alpha_pv)
-        g0, g1, g2 = ball_drag_at(v0 - hv0, v1 - hv1, v2 - hv2, d_j, rho_e, mu_e, lube[6, j])
-        lube[7, j] = mi0 + mo0
-        lube[8, j] = mi1 + mo1
-        lube[9, j] = mi2 + mo2
-        lube[10, j] = g0
-        lube[11, j] = g1
-        lube[12, j] = g2
+            gca_o, gcr_o, d_j, dm, RACE_OUTER, rows[LUBE_OUTER * n + j],
+            rows[(LUBE_OUTER + 1) * n + j], rows[(LUBE_OUTER + 2) * n + j], comp_o, eta0,
+            alpha_pv)
+        g0, g1, g2 = ball_drag_at(v0 - hv0, v1 - hv1, v2 - hv2, d_j, rho_e, mu_e,
+                                  rows[LUBE_DRAG_FACTOR * n + j])
+        rows[LUBE_MOMENT * n + j] = mi0 + mo0
+        rows[(LUBE_MOMENT + 1) * n + j] = mi1 + mo1
+        rows[(LUBE_MOMENT + 2) * n + j] = mi2 + mo2
+        rows[LUBE_DRAG * n + j] = g0
+        rows[(LUBE_DRAG + 1) * n + j] = g1
+        rows[(LUBE_DRAG + 2) * n + j] = g2
 
 
 @rhs_kernel
@@ -264,7 +289,7 @@ def bearing_rhs(t, y, p, work, dydt):
     # The passes' columns padded to whole vectors (lanes_padded: copies of ball 0, unused).
     padded = lanes_padded(z)
     balls = work[W_BALL_ROWS:W_BALL_ROWS + 12 * padded].reshape((12, padded))
-    lube = work[W_LUBRICANT_ROWS:W_LUBRICANT_ROWS + 13 * padded].reshape((13, padded))
+    lube = work[W_LUBRICANT_ROWS:W_LUBRICANT_ROWS + LUBE_ROWS * LUBE_PITCH]
     axes = work[W_CONTACT_AXES:W_CONTACT_AXES + 4 * padded].reshape((4, padded))
     for j in range(z):
         o = S_BALLS + BALL_STRIDE * j
@@ -346,13 +371,20 @@ def bearing_rhs(t, y, p, work, dydt):
         if lubricated:
             # What the lubricant pass after this loop needs: both contacts' loads and ellipses
             # (0 without contact: race_contact zeroes them) and the drag's random factor.
-            lube[0, j] = diag_i[DIAG_LOAD]
-            lube[1, j] = diag_i[DIAG_SEMI_MAJOR]
-            lube[2, j] = diag_i[DIAG_SEMI_MINOR]
-            lube[3, j] = diag_o[DIAG_LOAD]
-            lube[4, j] = diag_o[DIAG_SEMI_MAJOR]
-            lube[5, j] = diag_o[DIAG_SEMI_MINOR]
-            lube[6, j] = drag_factor(t, drag_knots(p, j), p[P_DRAG_STEP], p[P_DRAG_FLUCTUATION])
+            n = LUBE_PITCH
+            for k in range(3):
+                lube[(LUBE_BALL_POS + k) * n + j] = bp[k]
+                lube[(LUBE_BALL_VEL + k) * n + j] = bv[k]
+                lube[(LUBE_BALL_OMEGA + k) * n + j] = bw[k]
+            lube[LUBE_DIAMETER * n + j] = d_j
+            lube[LUBE_INNER * n + j] = diag_i[DIAG_LOAD]
+            lube[(LUBE_INNER + 1) * n + j] = diag_i[DIAG_SEMI_MAJOR]
+            lube[(LUBE_INNER + 2) * n + j] = diag_i[DIAG_SEMI_MINOR]
+            lube[LUBE_OUTER * n + j] = diag_o[DIAG_LOAD]
+            lube[(LUBE_OUTER + 1) * n + j] = diag_o[DIAG_SEMI_MAJOR]
+            lube[(LUBE_OUTER + 2) * n + j] = diag_o[DIAG_SEMI_MINOR]
+            lube[LUBE_DRAG_FACTOR * n + j] = drag_factor(t, drag_knots(p, j), p[P_DRAG_STEP],
+                                                         p[P_DRAG_FLUCTUATION])
         in_pocket = pocket_contact(
             bp, bv, bw, cage_pos, cage_vel, cage_w, cage_r, p[P_POCKET_AZIMUTH + z + j],
             p[P_POCKET_AZIMUTH + 2 * z + j], 0.5 * d_j, p[P_POCKET_CLEARANCE],
@@ -430,15 +462,12 @@ def bearing_rhs(t, y, p, work, dydt):
             house_f2 -= t2
 
     if lubricated:
-        for j in range(z, padded):
-            for k in range(7):
-                lube[k, j] = lube[k, 0]
-        lubricant_pass(balls, lube, ring_pos, ring_vel, omega_i, housing_pos, housing_vel, p)
+        lubricant_pass(lube, z, ring_pos, ring_vel, omega_i, housing_pos, housing_vel, p)
         for j in range(z):
             o = S_BALLS + BALL_STRIDE * j
             for k in range(3):
-                dydt[o + B_VEL + k] += lube[10 + k, j] / m_ball
-                dydt[o + B_OMEGA + k] += lube[7 + k, j] / j_ball
+                dydt[o + B_VEL + k] += lube[(LUBE_DRAG + k) * LUBE_PITCH + j] / m_ball
+                dydt[o + B_OMEGA + k] += lube[(LUBE_MOMENT + k) * LUBE_PITCH + j] / j_ball
 
     guide = int(p[P_GUIDE])
     if guide != GUIDE_NONE:
