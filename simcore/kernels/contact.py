@@ -26,7 +26,7 @@ from simcore.kernels.defects import (
     strip_removed_fraction,
 )
 from simcore.kernels.elementary import power_positive
-from simcore.kernels.jit import inline_kernel, kernel, lanes_padded
+from simcore.kernels.jit import inline_kernel, kernel, pad_columns
 from simcore.kernels.layout import (
     CONTACT_DIAG_SIZE,
     DIAG_APPROACH,
@@ -731,11 +731,7 @@ def strip_traction_pass(rows, count, strip_nodes, strip_weights, strip_series, l
     niu = law == TRACTION_NIU2017
     mu_max = law_coefficients[0]
     u_sat = law_coefficients[1]
-    padded = lanes_padded(count)
-    for i in range(count, padded):  # whole vectors: copies of column 0, results unused
-        for row in range(TR_FORCE_X):
-            rows[row * n + i] = rows[row * n]
-    for i in range(padded):
+    for i in range(pad_columns(rows, n, TR_FORCE_X, count)):
         linear, fx, fy, mx, my, mz = linear_strip_sums_at(
             rows[TR_SLIP_X * n + i], rows[TR_SLIP_Y * n + i], rows[TR_SPIN_X * n + i],
             rows[TR_SPIN_Y * n + i], rows[TR_SPIN_Z * n + i], rows[TR_LOAD * n + i],

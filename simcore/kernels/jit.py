@@ -59,3 +59,15 @@ VECTOR_LANES = 4
 def lanes_padded(n):
     """n rounded up to a multiple of :data:`VECTOR_LANES`."""
     return (n + VECTOR_LANES - 1) // VECTOR_LANES * VECTOR_LANES
+
+
+@inline_kernel
+def pad_columns(rows, pitch, input_rows, count):
+    """Pad a pass's flat rows (``pitch`` columns a row) to whole vectors: columns ``count`` to
+    :func:`lanes_padded` (count) - 1 of the first ``input_rows`` rows become copies of column
+    0 (their results are not used). Returns the padded column count."""
+    padded = lanes_padded(count)
+    for j in range(count, padded):
+        for row in range(input_rows):
+            rows[row * pitch + j] = rows[row * pitch]
+    return padded

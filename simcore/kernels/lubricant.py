@@ -25,7 +25,7 @@ import math
 from simcore.kernels.cage import pocket_offset_at, pocket_slip_at
 from simcore.kernels.contact import groove_offset_at
 from simcore.kernels.elementary import exp_bounded, log_positive, power_positive
-from simcore.kernels.jit import inline_kernel, kernel, lanes_padded
+from simcore.kernels.jit import inline_kernel, kernel, pad_columns
 from simcore.kernels.layout import (
     FILM_BALL_MOMENT,
     FILM_BALL_OMEGA,
@@ -471,11 +471,7 @@ def pocket_film_pass(rows, z, cage_pos, cage_vel, cage_omega, cage_r, pocket_rad
         As :func:`pocket_film`.
     """
     n = FILM_PITCH
-    padded = lanes_padded(z)
-    for j in range(z, padded):  # whole vectors: copies of ball 0, results unused
-        for row in range(FILM_FORCE):
-            rows[row * n + j] = rows[row * n]
-    for j in range(padded):
+    for j in range(pad_columns(rows, n, FILM_FORCE, z)):
         out = pocket_film_at(
             rows[FILM_BALL_POS * n + j], rows[(FILM_BALL_POS + 1) * n + j],
             rows[(FILM_BALL_POS + 2) * n + j], rows[FILM_BALL_VEL * n + j],

@@ -12,7 +12,7 @@ from simcore.kernels.contact import (
     strip_traction_pass,
 )
 from simcore.kernels.defects import spall_position
-from simcore.kernels.jit import VECTOR_LANES, inline_kernel, lanes_padded, rhs_kernel
+from simcore.kernels.jit import VECTOR_LANES, inline_kernel, lanes_padded, pad_columns, rhs_kernel
 from simcore.kernels.layout import (
     B_OMEGA,
     B_POS,
@@ -186,11 +186,7 @@ def lubricant_pass(rows, z, ring_pos, ring_vel, ring_spin, housing_pos, housing_
     rho_e = p[P_DRAG_DENSITY]
     mu_e = p[P_DRAG_VISCOSITY]
     n = LUBE_PITCH
-    padded = lanes_padded(z)
-    for j in range(z, padded):  # whole vectors: copies of ball 0, results unused
-        for row in range(LUBE_MOMENT):
-            rows[row * n + j] = rows[row * n]
-    for j in range(padded):
+    for j in range(pad_columns(rows, n, LUBE_MOMENT, z)):
         b0 = rows[LUBE_BALL_POS * n + j]
         b1 = rows[(LUBE_BALL_POS + 1) * n + j]
         b2 = rows[(LUBE_BALL_POS + 2) * n + j]
