@@ -11,7 +11,12 @@ import naive
 from simcore.bearing import load_bearing
 from simcore.hertz import compliance, load_deflection_constant
 from simcore.kernels import layout as L
-from simcore.kernels.contact import empty_contact_outputs, healthy_contact_axes, race_contact
+from simcore.kernels.contact import (
+    empty_contact_outputs,
+    groove_offset,
+    healthy_contact_axes,
+    race_contact,
+)
 from simcore.kernels.rotations import quat_derivative_body, quat_derivative_inertial, quat_to_matrix
 from simcore.kernels.traction import traction_ratio, traction_ratio_sq
 from simcore.kinematics import frequency_multipliers
@@ -67,7 +72,8 @@ def test_the_vectorised_hertz_pass_gives_the_contacts_own_ellipse(race):
     """healthy_contact_axes (the right-hand side's pass over all balls) must give each healthy
     contact the semi-axes race_contact computes from its own load: the contact uses them in
     place of its own. Both evaluate the same formulas; the pass in a vectorised loop, where
-    the fused multiply-adds may fall differently: 1e-13 of a."""
+    the fused multiply-adds may fall differently: 1e-13 of a. Its groove geometry, which the
+    lubricant pass takes, is groove_offset's."""
     b, d, dm, f, gx, gr, eta, k = _setup(race)
     rng = np.random.default_rng(11)
     code = L.RACE_INNER if race == "inner" else L.RACE_OUTER
@@ -76,13 +82,18 @@ def test_the_vectorised_hertz_pass_gives_the_contacts_own_ellipse(race):
     if race == "inner":
         states = [(s[0] - 1.2e-5 * np.array([math.sin(0.35), 0, 0]), *s[1:]) for s in states]
     race_pos, race_vel = states[0][3], states[0][4]  # one race for all balls
-    balls = np.zeros((9, len(states)))
-    for j, s in enumerate(states):
-        balls[0:3, j], balls[3:6, j] = s[0], s[1]
-        balls[6, j], balls[7, j], balls[8, j] = d, f, f
-    axes = np.zeros((4, len(states)))
-    healthy_contact_axes(balls, axes, 0, tuple(race_pos), tuple(race_vel), gx, gr, 7, dm, code,
+    pitch = L.ROW_PITCH
+    rows = np.zeros(L.BALL_ROWS * pitch)
+    for j, st in enumerate(states):
+        for c in range(3):
+            rows[(L.ROW_POS + c) * pitch + j] = st[0][c]
+            rows[(L.ROW_VEL + c) * pitch + j] = st[1][c]
+        rows[L.ROW_DIAMETER * pitch + j] = d
+        rows[(L.ROW_GROOVE_FACTOR + code) * pitch + j] = f
+    healthy_contact_axes(rows, len(states), code, tuple(race_pos), tuple(race_vel), gx, gr, dm,
                          k, 0.5, eta)
+    axes = rows[(L.ROW_AXES + 2 * code) * pitch:].reshape(-1, pitch)[:2, :len(states)]
+    geometry = rows[(L.ROW_GEOMETRY + 5 * code) * pitch:].reshape(-1, pitch)[:5, :len(states)]
     touching = 0
     for j, s in enumerate(states):
         force, moment, diag = empty_contact_outputs()
@@ -96,6 +107,12 @@ def test_the_vectorised_hertz_pass_gives_the_contacts_own_ellipse(race):
             assert axes[1, j] == pytest.approx(diag[L.DIAG_SEMI_MINOR], rel=1e-13)
         else:
             assert axes[0, j] == 0.0 and axes[1, j] == 0.0
+        # The groove geometry the lubricant pass takes from it: groove_offset's (ρ to 1e-14;
+        # the unit vectors' parts to 1e-13: the pass multiplies by a reciprocal).
+        _, _, _, rho, ery, erz, vx, vr, dist = groove_offset(s[0], race_pos, gx, gr)
+        assert geometry[0, j] == pytest.approx(rho, rel=1e-14)
+        np.testing.assert_allclose(geometry[1:, j], [ery, erz, vx / dist, vr / dist], rtol=0,
+                                   atol=1e-13)
     assert touching >= 10
 
 

@@ -51,6 +51,13 @@ from simcore.kernels.layout import (
     PIT_HALF_ANGLE,
     RACE_INNER,
     RACE_OUTER,
+    ROW_AXES,
+    ROW_DIAMETER,
+    ROW_GEOMETRY,
+    ROW_GROOVE_FACTOR,
+    ROW_PITCH,
+    ROW_POS,
+    ROW_VEL,
     SPALL_DEPTH,
     SPALL_RACE,
     STRIP_SERIES_TERMS,
@@ -134,51 +141,60 @@ hertz_semi_axes_inlined = inline_kernel(_hertz_semi_axes)
 
 
 @inline_kernel
-def healthy_contact_axes(balls, axes, row, race_pos, race_vel, groove_centre_axial_m,
-                         groove_centre_radius_m, groove_row, pitch_diameter_m, race,
-                         stiffness, damping_s_m, compliance_per_pa):
+def healthy_contact_axes(rows, count, race, race_pos, race_vel, groove_centre_axial_m,
+                         groove_centre_radius_m, pitch_diameter_m, stiffness, damping_s_m,
+                         compliance_per_pa):
     """The Hertz semi-axes (a, b) [m] that :func:`race_contact` takes on its path without a
     defect, for every ball against one race: the ellipse of the load K·δ^1.5·(1 + λ·dδ/dt) at
-    the approach δ along the contact normal (0, 0 without contact). One straight-line loop over
-    two 2-D arrays, which LLVM vectorises (the powers are written out,
-    :mod:`simcore.kernels.elementary`); :func:`race_contact` takes the result as ``axes``.
+    the approach δ along the contact normal (0, 0 without contact), and the contact's groove
+    geometry (:func:`groove_offset`) for the lubricant pass. One straight-line loop over the
+    right-hand side's per-ball rows, which LLVM vectorises (the powers are written out,
+    :mod:`simcore.kernels.elementary`; the rows' constant pitch spares run-time alias checks).
 
     Parameters
     ----------
-    balls : ndarray (9, z)
-        Rows: ball centre x, y, z [m], velocity x, y, z [m/s], diameter D_j [m], and the inner
-        and outer groove factors it sees [-].
-    axes : ndarray (4, z)
-        Output rows ``row`` (a) and ``row + 1`` (b) [m].
-    row : int
-        0 for the inner race, 2 for the outer.
+    rows : ndarray (BALL_ROWS·ROW_PITCH,)
+        The ROW_* rows (:mod:`simcore.kernels.layout`): the balls' centres, velocities,
+        diameters and groove factors in; written: ROW_AXES + 2·race (a, b) [m] and
+        ROW_GEOMETRY + 5·race (ρ [m], ery, erz, ux, ur [-]).
+    count : int
+        Columns (balls, padded to whole vectors by the caller).
+    race : int
+        RACE_INNER or RACE_OUTER.
     race_pos, race_vel : (float, float, float)
         Race centre [m] and velocity [m/s].
-    groove_row : int
-        The row of ``balls`` with this race's groove factors (7 inner, 8 outer).
     Others
         As :func:`race_contact`.
     """
     rp0, rp1, rp2 = race_pos
     rv0, rv1, rv2 = race_vel
-    for j in range(balls.shape[1]):
-        _, _, _, _, ery, erz, vx, vr, dist = groove_offset_at(
-            balls[0, j], balls[1, j], balls[2, j], rp0, rp1, rp2, groove_centre_axial_m,
-            groove_centre_radius_m)
-        diameter = balls[6, j]
-        groove_factor = balls[groove_row, j]
+    n = ROW_PITCH
+    axes = ROW_AXES + 2 * race
+    geometry = ROW_GEOMETRY + 5 * race
+    factor = ROW_GROOVE_FACTOR + race
+    for j in range(count):
+        _, _, _, rho, ery, erz, vx, vr, dist = groove_offset_at(
+            rows[ROW_POS * n + j], rows[(ROW_POS + 1) * n + j], rows[(ROW_POS + 2) * n + j],
+            rp0, rp1, rp2, groove_centre_axial_m, groove_centre_radius_m)
+        diameter = rows[ROW_DIAMETER * n + j]
+        groove_factor = rows[factor * n + j]
         delta = dist - (groove_factor - 0.5) * diameter
         ux = vx / dist
         ur = vr / dist
-        rate = ((balls[3, j] - rv0) * ux + (balls[4, j] - rv1) * (ur * ery)
-                + (balls[5, j] - rv2) * (ur * erz))
+        rate = ((rows[ROW_VEL * n + j] - rv0) * ux + (rows[(ROW_VEL + 1) * n + j] - rv1)
+                * (ur * ery) + (rows[(ROW_VEL + 2) * n + j] - rv2) * (ur * erz))
         approach = delta if delta > 0.0 else 0.0
         load = stiffness * approach * math.sqrt(approach) * (1.0 + damping_s_m * rate)
         load = load if load > 0.0 else 0.0
         a, b = hertz_semi_axes_inlined(load, diameter, pitch_diameter_m, groove_factor, abs(ur),
                                        race, compliance_per_pa)
-        axes[row, j] = a
-        axes[row + 1, j] = b
+        rows[axes * n + j] = a
+        rows[(axes + 1) * n + j] = b
+        rows[geometry * n + j] = rho
+        rows[(geometry + 1) * n + j] = ery
+        rows[(geometry + 2) * n + j] = erz
+        rows[(geometry + 3) * n + j] = ux
+        rows[(geometry + 4) * n + j] = ur
 
 
 @inline_kernel

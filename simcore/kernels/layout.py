@@ -132,21 +132,25 @@ TR_RACE = _traction.field()  # RACE_INNER or RACE_OUTER
 TRACTION_ROWS = _traction.size
 
 # ---------------------------------------------------------------------------------------------
-# The right-hand side's lubricant pass (simcore.kernels.rhs.lubricant_pass)
+# The right-hand side's per-ball rows: the Hertz and lubricant passes (simcore.kernels.contact,
+# simcore.kernels.rhs)
 # ---------------------------------------------------------------------------------------------
 #: One row per quantity, one column per ball, constant pitch (as the traction pass's rows).
-LUBE_PITCH = MAX_BALLS
-_lube = Fields()  # the pass's inputs first (it pads them: all rows before LUBE_MOMENT)
-LUBE_BALL_POS = _lube.field(3)  # ball centre [m]
-LUBE_BALL_VEL = _lube.field(3)  # [m/s]
-LUBE_BALL_OMEGA = _lube.field(3)  # inertial axes [rad/s]
-LUBE_DIAMETER = _lube.field()  # D_j [m]
-LUBE_INNER = _lube.field(3)  # the inner contact's load [N] and semi-axes a, b [m]
-LUBE_OUTER = _lube.field(3)  # the outer contact's
-LUBE_DRAG_FACTOR = _lube.field()  # the drag's random factor [-]
-LUBE_MOMENT = _lube.field(3)  # output: both contacts' rolling-resistance moment [N·m]
-LUBE_DRAG = _lube.field(3)  # output: the oil-air mixture's drag on the ball [N]
-LUBE_ROWS = _lube.size
+ROW_PITCH = MAX_BALLS
+_rows = Fields()  # the balls' motion and geometry first (the passes pad from row 0)
+ROW_POS = _rows.field(3)  # ball centre [m]
+ROW_VEL = _rows.field(3)  # [m/s]
+ROW_OMEGA = _rows.field(3)  # inertial axes [rad/s]
+ROW_DIAMETER = _rows.field()  # D_j [m]
+ROW_GROOVE_FACTOR = _rows.field(2)  # the inner and outer groove factors ball j sees [-]
+ROW_INNER = _rows.field(3)  # the inner contact's load [N] and semi-axes a, b [m] (race_contact)
+ROW_OUTER = _rows.field(3)  # the outer contact's
+ROW_DRAG_FACTOR = _rows.field()  # the drag's random factor [-]
+ROW_AXES = _rows.field(4)  # the Hertz pass's semi-axes without a defect: inner a, b, outer a, b [m]
+ROW_GEOMETRY = _rows.field(10)  # its groove geometry, inner then outer: ρ [m], ery, erz, ux, ur [-]
+ROW_MOMENT = _rows.field(3)  # the lubricant pass's rolling-resistance moment on the ball [N·m]
+ROW_DRAG = _rows.field(3)  # and the oil-air mixture's drag on it [N]
+BALL_ROWS = _rows.size
 
 # ---------------------------------------------------------------------------------------------
 # The right-hand side's pocket-film pass (simcore.kernels.lubricant.pocket_film_pass)
@@ -399,12 +403,7 @@ W_EVENT_COUNT = _work.field()  # events logged
 W_EVENT_OVERFLOW = _work.field()  # events lost because the log was full
 W_EVENT_CAPACITY = _work.field()  # room in the log [events]
 W_EVENT_OPEN = _work.field(2 * OPEN_SIZE)  # the open contact of each race (OPEN_*)
-W_BALL_ROWS = _work.field(12 * MAX_BALLS)  # the balls' positions, velocities, geometry and
-#                             angular velocities as rows (12, z), for the Hertz and lubricant
-#                             passes [m, m/s, -, rad/s]
-W_LUBRICANT_ROWS = _work.field(LUBE_ROWS * LUBE_PITCH)  # the lubricant pass's rows: LUBE_*
-W_CONTACT_AXES = _work.field(4 * MAX_BALLS)  # each ball's inner and outer Hertz semi-axes
-#                                               (a, b) without a defect, this rhs call [m]
+W_BALL_ROWS = _work.field(BALL_ROWS * ROW_PITCH)  # the per-ball rows: ROW_*
 W_TRACTION = _work.field(TRACTION_ROWS * TRACTION_PITCH)  # the traction pass's rows: TR_*
 W_POCKET_FILM = _work.field(FILM_ROWS * FILM_PITCH)  # the pocket-film pass's rows: FILM_*
 W_PREVIOUS_LOAD = _work.field(2 * MAX_BALLS)  # each ball's contact load per race at the last

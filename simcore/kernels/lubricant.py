@@ -264,11 +264,24 @@ def rolling_resistance_moment_at(b0, b1, b2, v0, v1, v2, w0, w1, w2, rp0, rp1, r
     """:func:`rolling_resistance_moment` on scalars (ball centre, velocity and angular
     velocity; race centre and velocity): straight-line code, so that the right-hand side's loop
     over the balls vectorises. 0 where the contact carries nothing."""
-    valid = (load_n > 0.0) & (b_m > 0.0)
     _, _, _, rho, ery, erz, vx, vr, dist = groove_offset_at(
         b0, b1, b2, rp0, rp1, rp2, groove_centre_axial_m, groove_centre_radius_m)
-    ux = vx / dist
-    ur = vr / dist
+    return rolling_resistance_moment_in(
+        v0, v1, v2, w0, w1, w2, rv1, rv2, race_spin_rad_s, rho, ery, erz, vx / dist,
+        vr / dist, ball_diameter_m, pitch_diameter_m, race, load_n, a_m, b_m, compliance_per_pa,
+        viscosity_pa_s, pressure_viscosity_per_pa)
+
+
+@inline_kernel
+def rolling_resistance_moment_in(v0, v1, v2, w0, w1, w2, rv1, rv2, race_spin_rad_s, rho, ery,
+                                 erz, ux, ur, ball_diameter_m, pitch_diameter_m, race, load_n,
+                                 a_m, b_m, compliance_per_pa, viscosity_pa_s,
+                                 pressure_viscosity_per_pa):
+    """:func:`rolling_resistance_moment_at` in the contact's groove geometry (the ball's radius
+    ρ from the race axis [m], its radial unit vector (0, ery, erz) and the contact normal's
+    axial and radial parts ux, ur [-], :func:`~simcore.kernels.contact.groove_offset`), which
+    the right-hand side's Hertz pass has computed already."""
+    valid = (load_n > 0.0) & (b_m > 0.0)
     # Contact frame: z_k = (ux, ur·e_r), y_k = e_t = (0, -erz, ery), x_k = y_k × z_k.
     xk0 = -ur
     xk1 = ux * ery

@@ -12,12 +12,13 @@ from simcore.kernels.contact import (
     strip_traction_pass,
 )
 from simcore.kernels.defects import spall_position
-from simcore.kernels.jit import VECTOR_LANES, inline_kernel, lanes_padded, pad_columns, rhs_kernel
+from simcore.kernels.jit import VECTOR_LANES, inline_kernel, pad_columns, rhs_kernel
 from simcore.kernels.layout import (
     B_OMEGA,
     B_POS,
     B_QUAT,
     B_VEL,
+    BALL_ROWS,
     BALL_STRIDE,
     CONTACT_DIAG_SIZE,
     DIAG_LOAD,
@@ -37,17 +38,6 @@ from simcore.kernels.layout import (
     FILM_ROWS,
     GUIDE_NONE,
     GUIDE_OUTER,
-    LUBE_BALL_OMEGA,
-    LUBE_BALL_POS,
-    LUBE_BALL_VEL,
-    LUBE_DIAMETER,
-    LUBE_DRAG,
-    LUBE_DRAG_FACTOR,
-    LUBE_INNER,
-    LUBE_MOMENT,
-    LUBE_OUTER,
-    LUBE_PITCH,
-    LUBE_ROWS,
     MAX_BALLS,
     P_AXIAL_LOAD,
     P_BALL_INERTIA,
@@ -106,6 +96,19 @@ from simcore.kernels.layout import (
     POCKET_SPHERICAL,
     RACE_INNER,
     RACE_OUTER,
+    ROW_AXES,
+    ROW_DIAMETER,
+    ROW_DRAG,
+    ROW_DRAG_FACTOR,
+    ROW_GEOMETRY,
+    ROW_GROOVE_FACTOR,
+    ROW_INNER,
+    ROW_MOMENT,
+    ROW_OMEGA,
+    ROW_OUTER,
+    ROW_PITCH,
+    ROW_POS,
+    ROW_VEL,
     S_BALLS,
     S_CAGE_OMEGA,
     S_CAGE_POS,
@@ -124,12 +127,10 @@ from simcore.kernels.layout import (
     TRACTION_ROWS,
     W_BALL_ROWS,
     W_CAGE_OMEGA,
-    W_CONTACT_AXES,
     W_DIAG_INNER,
     W_DIAG_OUTER,
     W_FORCE,
     W_HOUSING_ACCEL,
-    W_LUBRICANT_ROWS,
     W_MOMENT,
     W_POCKET_FILM,
     W_POCKET_MOMENT,
@@ -140,7 +141,7 @@ from simcore.kernels.lubricant import (
     drag_factor,
     journal_film_force,
     pocket_film_pass,
-    rolling_resistance_moment_at,
+    rolling_resistance_moment_in,
 )
 from simcore.kernels.rotations import cross, quat_derivative_body, quat_derivative_inertial
 from simcore.kernels.speed import ring_speed
@@ -158,26 +159,20 @@ assert MAX_BALLS % VECTOR_LANES == 0
 
 
 @inline_kernel
-def lubricant_pass(rows, z, ring_pos, ring_vel, ring_spin, housing_pos, housing_vel, p):
+def lubricant_pass(rows, z, ring_vel, ring_spin, housing_vel, p):
     """The EHL rolling resistance of every ball's two contacts and the drag of the oil-air
     mixture on it, in one straight-line loop over the balls that LLVM vectorises (the
     logarithms, exponentials and powers written out, :mod:`simcore.kernels.elementary`).
 
-    ``rows`` are the LUBE_* rows (:mod:`simcore.kernels.layout`), constant pitch: the balls'
-    motion and diameter, both contacts' load [N] and semi-axes [m] and the drag's random
-    factor [-] in; the rolling resistance's moment on each ball [N·m] and the drag on it [N]
-    out. The drag's reaction goes into the cavity's fluid (and from there to the housing's
-    mount), not a body here; the rolling resistance's force stays on the contact normal (no
-    reaction on the races).
+    ``rows`` are the per-ball ROW_* rows (:mod:`simcore.kernels.layout`), constant pitch: the
+    balls' motion and diameter, both contacts' load [N] and semi-axes [m] (race_contact's), the
+    drag's random factor [-] and the Hertz pass's groove geometry in; the rolling resistance's
+    moment on each ball [N·m] and the drag on it [N] out. The drag's reaction goes into the
+    cavity's fluid (and from there to the housing's mount), not a body here; the rolling
+    resistance's force stays on the contact normal (no reaction on the races).
     """
-    rp0, rp1, rp2 = ring_pos[0], ring_pos[1], ring_pos[2]
-    rv0, rv1, rv2 = ring_vel[0], ring_vel[1], ring_vel[2]
-    hp0, hp1, hp2 = housing_pos[0], housing_pos[1], housing_pos[2]
+    rv1, rv2 = ring_vel[1], ring_vel[2]
     hv0, hv1, hv2 = housing_vel[0], housing_vel[1], housing_vel[2]
-    gca_i = p[P_INNER_GROOVE_CENTRE_AXIAL]
-    gcr_i = p[P_INNER_GROOVE_CENTRE_RADIUS]
-    gca_o = p[P_OUTER_GROOVE_CENTRE_AXIAL]
-    gcr_o = p[P_OUTER_GROOVE_CENTRE_RADIUS]
     dm = p[P_PITCH_DIAMETER]
     comp_i = p[P_INNER_COMPLIANCE]
     comp_o = p[P_OUTER_COMPLIANCE]
@@ -185,36 +180,36 @@ def lubricant_pass(rows, z, ring_pos, ring_vel, ring_spin, housing_pos, housing_
     alpha_pv = p[P_PRESSURE_VISCOSITY]
     rho_e = p[P_DRAG_DENSITY]
     mu_e = p[P_DRAG_VISCOSITY]
-    n = LUBE_PITCH
-    for j in range(pad_columns(rows, n, LUBE_MOMENT, z)):
-        b0 = rows[LUBE_BALL_POS * n + j]
-        b1 = rows[(LUBE_BALL_POS + 1) * n + j]
-        b2 = rows[(LUBE_BALL_POS + 2) * n + j]
-        v0 = rows[LUBE_BALL_VEL * n + j]
-        v1 = rows[(LUBE_BALL_VEL + 1) * n + j]
-        v2 = rows[(LUBE_BALL_VEL + 2) * n + j]
-        w0 = rows[LUBE_BALL_OMEGA * n + j]
-        w1 = rows[(LUBE_BALL_OMEGA + 1) * n + j]
-        w2 = rows[(LUBE_BALL_OMEGA + 2) * n + j]
-        d_j = rows[LUBE_DIAMETER * n + j]
-        mi0, mi1, mi2 = rolling_resistance_moment_at(
-            b0, b1, b2, v0, v1, v2, w0, w1, w2, rp0, rp1, rp2, rv0, rv1, rv2, ring_spin,
-            gca_i, gcr_i, d_j, dm, RACE_INNER, rows[LUBE_INNER * n + j],
-            rows[(LUBE_INNER + 1) * n + j], rows[(LUBE_INNER + 2) * n + j], comp_i, eta0,
+    n = ROW_PITCH
+    gi = ROW_GEOMETRY
+    go = ROW_GEOMETRY + 5
+    for j in range(pad_columns(rows, n, ROW_AXES, z)):
+        v0 = rows[ROW_VEL * n + j]
+        v1 = rows[(ROW_VEL + 1) * n + j]
+        v2 = rows[(ROW_VEL + 2) * n + j]
+        w0 = rows[ROW_OMEGA * n + j]
+        w1 = rows[(ROW_OMEGA + 1) * n + j]
+        w2 = rows[(ROW_OMEGA + 2) * n + j]
+        d_j = rows[ROW_DIAMETER * n + j]
+        mi0, mi1, mi2 = rolling_resistance_moment_in(
+            v0, v1, v2, w0, w1, w2, rv1, rv2, ring_spin, rows[gi * n + j],
+            rows[(gi + 1) * n + j], rows[(gi + 2) * n + j], rows[(gi + 3) * n + j],
+            rows[(gi + 4) * n + j], d_j, dm, RACE_INNER, rows[ROW_INNER * n + j],
+            rows[(ROW_INNER + 1) * n + j], rows[(ROW_INNER + 2) * n + j], comp_i, eta0,
             alpha_pv)
-        mo0, mo1, mo2 = rolling_resistance_moment_at(
-            b0, b1, b2, v0, v1, v2, w0, w1, w2, hp0, hp1, hp2, hv0, hv1, hv2, 0.0,
-            gca_o, gcr_o, d_j, dm, RACE_OUTER, rows[LUBE_OUTER * n + j],
-            rows[(LUBE_OUTER + 1) * n + j], rows[(LUBE_OUTER + 2) * n + j], comp_o, eta0,
-            alpha_pv)
+        mo0, mo1, mo2 = rolling_resistance_moment_in(
+            v0, v1, v2, w0, w1, w2, hv1, hv2, 0.0, rows[go * n + j], rows[(go + 1) * n + j],
+            rows[(go + 2) * n + j], rows[(go + 3) * n + j], rows[(go + 4) * n + j], d_j, dm,
+            RACE_OUTER, rows[ROW_OUTER * n + j], rows[(ROW_OUTER + 1) * n + j],
+            rows[(ROW_OUTER + 2) * n + j], comp_o, eta0, alpha_pv)
         g0, g1, g2 = ball_drag_at(v0 - hv0, v1 - hv1, v2 - hv2, d_j, rho_e, mu_e,
-                                  rows[LUBE_DRAG_FACTOR * n + j])
-        rows[LUBE_MOMENT * n + j] = mi0 + mo0
-        rows[(LUBE_MOMENT + 1) * n + j] = mi1 + mo1
-        rows[(LUBE_MOMENT + 2) * n + j] = mi2 + mo2
-        rows[LUBE_DRAG * n + j] = g0
-        rows[(LUBE_DRAG + 1) * n + j] = g1
-        rows[(LUBE_DRAG + 2) * n + j] = g2
+                                  rows[ROW_DRAG_FACTOR * n + j])
+        rows[ROW_MOMENT * n + j] = mi0 + mo0
+        rows[(ROW_MOMENT + 1) * n + j] = mi1 + mo1
+        rows[(ROW_MOMENT + 2) * n + j] = mi2 + mo2
+        rows[ROW_DRAG * n + j] = g0
+        rows[(ROW_DRAG + 1) * n + j] = g1
+        rows[(ROW_DRAG + 2) * n + j] = g2
 
 
 @rhs_kernel
@@ -282,31 +277,33 @@ def bearing_rhs(t, y, p, work, dydt):
     spall_at = spall_position(y, spall)
     # The Hertz ellipses of every ball's two contacts without a defect, in loops that LLVM
     # vectorises (two powers a contact, calls that would keep the ball loop scalar).
-    # The passes' columns padded to whole vectors (lanes_padded: copies of ball 0, unused).
-    padded = lanes_padded(z)
-    balls = work[W_BALL_ROWS:W_BALL_ROWS + 12 * padded].reshape((12, padded))
-    lube = work[W_LUBRICANT_ROWS:W_LUBRICANT_ROWS + LUBE_ROWS * LUBE_PITCH]
-    axes = work[W_CONTACT_AXES:W_CONTACT_AXES + 4 * padded].reshape((4, padded))
+    # The balls' motion and geometry as rows for the vectorised passes, padded to whole vectors
+    # (pad_columns: copies of ball 0, unused); the Hertz ellipses of every ball's two contacts
+    # without a defect, with their groove geometry, in two loops over them.
+    rows = work[W_BALL_ROWS:W_BALL_ROWS + BALL_ROWS * ROW_PITCH]
+    n = ROW_PITCH
     for j in range(z):
         o = S_BALLS + BALL_STRIDE * j
         for k in range(3):
-            balls[k, j] = y[o + B_POS + k]
-            balls[3 + k, j] = y[o + B_VEL + k]
-            balls[9 + k, j] = y[o + B_OMEGA + k]
-        balls[6, j], balls[7, j], balls[8, j] = ball_geometry(p, j)
-    for j in range(z, padded):
-        for k in range(12):
-            balls[k, j] = balls[k, 0]
-    healthy_contact_axes(balls, axes, 0, (ring_pos[0], ring_pos[1], ring_pos[2]),
+            rows[(ROW_POS + k) * n + j] = y[o + B_POS + k]
+            rows[(ROW_VEL + k) * n + j] = y[o + B_VEL + k]
+            rows[(ROW_OMEGA + k) * n + j] = y[o + B_OMEGA + k]
+        d_j, f_i, f_o = ball_geometry(p, j)
+        rows[ROW_DIAMETER * n + j] = d_j
+        rows[ROW_GROOVE_FACTOR * n + j] = f_i
+        rows[(ROW_GROOVE_FACTOR + 1) * n + j] = f_o
+    padded = pad_columns(rows, n, ROW_INNER, z)
+    healthy_contact_axes(rows, padded, RACE_INNER, (ring_pos[0], ring_pos[1], ring_pos[2]),
                          (ring_vel[0], ring_vel[1], ring_vel[2]),
-                         p[P_INNER_GROOVE_CENTRE_AXIAL], p[P_INNER_GROOVE_CENTRE_RADIUS], 7,
-                         p[P_PITCH_DIAMETER], RACE_INNER, p[P_INNER_STIFFNESS],
-                         p[P_RACE_DAMPING], p[P_INNER_COMPLIANCE])
-    healthy_contact_axes(balls, axes, 2, (housing_pos[0], housing_pos[1], housing_pos[2]),
+                         p[P_INNER_GROOVE_CENTRE_AXIAL], p[P_INNER_GROOVE_CENTRE_RADIUS],
+                         p[P_PITCH_DIAMETER], p[P_INNER_STIFFNESS], p[P_RACE_DAMPING],
+                         p[P_INNER_COMPLIANCE])
+    healthy_contact_axes(rows, padded, RACE_OUTER,
+                         (housing_pos[0], housing_pos[1], housing_pos[2]),
                          (housing_vel[0], housing_vel[1], housing_vel[2]),
-                         p[P_OUTER_GROOVE_CENTRE_AXIAL], p[P_OUTER_GROOVE_CENTRE_RADIUS], 8,
-                         p[P_PITCH_DIAMETER], RACE_OUTER, p[P_OUTER_STIFFNESS],
-                         p[P_RACE_DAMPING], p[P_OUTER_COMPLIANCE])
+                         p[P_OUTER_GROOVE_CENTRE_AXIAL], p[P_OUTER_GROOVE_CENTRE_RADIUS],
+                         p[P_PITCH_DIAMETER], p[P_OUTER_STIFFNESS], p[P_RACE_DAMPING],
+                         p[P_OUTER_COMPLIANCE])
     # The contacts whose traction strips the closed form does not sum go to one vectorised
     # pass after the ball loop (strip_traction_pass): `deferred` of them.
     traction = work[W_TRACTION:W_TRACTION + TRACTION_ROWS * TRACTION_PITCH]
@@ -333,7 +330,8 @@ def bearing_rhs(t, y, p, work, dydt):
                         RACE_INNER, p[P_INNER_STIFFNESS], p[P_RACE_DAMPING],
                         p[P_INNER_COMPLIANCE], nodes, weights, series, law, law_c, False, force,
                         moment, diag_i, bq, pit, spall, spall_at,
-                        (axes[0, j], axes[1, j]), traction_rows=traction, traction_column=deferred):
+                        (rows[ROW_AXES * n + j], rows[(ROW_AXES + 1) * n + j]),
+                        traction_rows=traction, traction_column=deferred):
             if diag_i[DIAG_TRACTION_DEFERRED] > 0.0:
                 traction[TR_BALL * TRACTION_PITCH + deferred] = j
                 deferred += 1
@@ -352,7 +350,8 @@ def bearing_rhs(t, y, p, work, dydt):
                         RACE_OUTER, p[P_OUTER_STIFFNESS],
                         p[P_RACE_DAMPING], p[P_OUTER_COMPLIANCE], nodes, weights, series, law,
                         law_c, False, force, moment, diag_o, bq, pit, spall, spall_at,
-                        (axes[2, j], axes[3, j]), traction_rows=traction, traction_column=deferred):
+                        (rows[(ROW_AXES + 2) * n + j], rows[(ROW_AXES + 3) * n + j]),
+                        traction_rows=traction, traction_column=deferred):
             if diag_o[DIAG_TRACTION_DEFERRED] > 0.0:
                 traction[TR_BALL * TRACTION_PITCH + deferred] = j
                 deferred += 1
@@ -367,20 +366,14 @@ def bearing_rhs(t, y, p, work, dydt):
         if lubricated:
             # What the lubricant pass after this loop needs: both contacts' loads and ellipses
             # (0 without contact: race_contact zeroes them) and the drag's random factor.
-            n = LUBE_PITCH
-            for k in range(3):
-                lube[(LUBE_BALL_POS + k) * n + j] = bp[k]
-                lube[(LUBE_BALL_VEL + k) * n + j] = bv[k]
-                lube[(LUBE_BALL_OMEGA + k) * n + j] = bw[k]
-            lube[LUBE_DIAMETER * n + j] = d_j
-            lube[LUBE_INNER * n + j] = diag_i[DIAG_LOAD]
-            lube[(LUBE_INNER + 1) * n + j] = diag_i[DIAG_SEMI_MAJOR]
-            lube[(LUBE_INNER + 2) * n + j] = diag_i[DIAG_SEMI_MINOR]
-            lube[LUBE_OUTER * n + j] = diag_o[DIAG_LOAD]
-            lube[(LUBE_OUTER + 1) * n + j] = diag_o[DIAG_SEMI_MAJOR]
-            lube[(LUBE_OUTER + 2) * n + j] = diag_o[DIAG_SEMI_MINOR]
-            lube[LUBE_DRAG_FACTOR * n + j] = drag_factor(t, drag_knots(p, j), p[P_DRAG_STEP],
-                                                         p[P_DRAG_FLUCTUATION])
+            rows[ROW_INNER * n + j] = diag_i[DIAG_LOAD]
+            rows[(ROW_INNER + 1) * n + j] = diag_i[DIAG_SEMI_MAJOR]
+            rows[(ROW_INNER + 2) * n + j] = diag_i[DIAG_SEMI_MINOR]
+            rows[ROW_OUTER * n + j] = diag_o[DIAG_LOAD]
+            rows[(ROW_OUTER + 1) * n + j] = diag_o[DIAG_SEMI_MAJOR]
+            rows[(ROW_OUTER + 2) * n + j] = diag_o[DIAG_SEMI_MINOR]
+            rows[ROW_DRAG_FACTOR * n + j] = drag_factor(t, drag_knots(p, j), p[P_DRAG_STEP],
+                                                        p[P_DRAG_FLUCTUATION])
         in_pocket = pocket_contact(
             bp, bv, bw, cage_pos, cage_vel, cage_w, cage_r, p[P_POCKET_AZIMUTH + z + j],
             p[P_POCKET_AZIMUTH + 2 * z + j], 0.5 * d_j, p[P_POCKET_CLEARANCE],
@@ -458,12 +451,12 @@ def bearing_rhs(t, y, p, work, dydt):
             house_f2 -= t2
 
     if lubricated:
-        lubricant_pass(lube, z, ring_pos, ring_vel, omega_i, housing_pos, housing_vel, p)
+        lubricant_pass(rows, z, ring_vel, omega_i, housing_vel, p)
         for j in range(z):
             o = S_BALLS + BALL_STRIDE * j
             for k in range(3):
-                dydt[o + B_VEL + k] += lube[(LUBE_DRAG + k) * LUBE_PITCH + j] / m_ball
-                dydt[o + B_OMEGA + k] += lube[(LUBE_MOMENT + k) * LUBE_PITCH + j] / j_ball
+                dydt[o + B_VEL + k] += rows[(ROW_DRAG + k) * n + j] / m_ball
+                dydt[o + B_OMEGA + k] += rows[(ROW_MOMENT + k) * n + j] / j_ball
 
     guide = int(p[P_GUIDE])
     if guide != GUIDE_NONE:
