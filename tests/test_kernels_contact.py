@@ -17,6 +17,7 @@ from simcore.kernels.contact import (
     healthy_contact_axes,
     race_contact,
 )
+from simcore.kernels.lubricant import rolling_radius_x
 from simcore.kernels.rotations import quat_derivative_body, quat_derivative_inertial, quat_to_matrix
 from simcore.kernels.traction import traction_ratio, traction_ratio_sq
 from simcore.kinematics import frequency_multipliers
@@ -73,7 +74,7 @@ def test_the_vectorised_hertz_pass_gives_the_contacts_own_ellipse(race):
     contact the semi-axes race_contact computes from its own load: the contact uses them in
     place of its own. Both evaluate the same formulas; the pass in a vectorised loop, where
     the fused multiply-adds may fall differently: 1e-13 of a. Its groove geometry, which the
-    lubricant pass takes, is groove_offset's."""
+    lubricant pass takes, is groove_offset's, and its R_x and ln κ the lubricant's own."""
     b, d, dm, f, gx, gr, eta, k = _setup(race)
     rng = np.random.default_rng(11)
     code = L.RACE_INNER if race == "inner" else L.RACE_OUTER
@@ -93,7 +94,7 @@ def test_the_vectorised_hertz_pass_gives_the_contacts_own_ellipse(race):
     healthy_contact_axes(rows, len(states), code, tuple(race_pos), tuple(race_vel), gx, gr, dm,
                          k, 0.5, eta)
     axes = rows[(L.ROW_AXES + 2 * code) * pitch:].reshape(-1, pitch)[:2, :len(states)]
-    geometry = rows[(L.ROW_GEOMETRY + 5 * code) * pitch:].reshape(-1, pitch)[:5, :len(states)]
+    geometry = rows[(L.ROW_GEOMETRY + 7 * code) * pitch:].reshape(-1, pitch)[:7, :len(states)]
     touching = 0
     for j, s in enumerate(states):
         force, moment, diag = empty_contact_outputs()
@@ -111,8 +112,13 @@ def test_the_vectorised_hertz_pass_gives_the_contacts_own_ellipse(race):
         # the unit vectors' parts to 1e-13: the pass multiplies by a reciprocal).
         _, _, _, rho, ery, erz, vx, vr, dist = groove_offset(s[0], race_pos, gx, gr)
         assert geometry[0, j] == pytest.approx(rho, rel=1e-14)
-        np.testing.assert_allclose(geometry[1:, j], [ery, erz, vx / dist, vr / dist], rtol=0,
+        np.testing.assert_allclose(geometry[1:5, j], [ery, erz, vx / dist, vr / dist], rtol=0,
                                    atol=1e-13)
+        # R_x as the lubricant's rolling_radius_x; ln κ as ln(a/b) where the contact touches.
+        assert geometry[5, j] == pytest.approx(
+            rolling_radius_x(d, dm, abs(vr / dist), code), rel=1e-13)
+        if axes[1, j] > 0.0:
+            assert geometry[6, j] == pytest.approx(math.log(axes[0, j] / axes[1, j]), abs=1e-13)
     assert touching >= 10
 
 

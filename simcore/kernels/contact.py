@@ -25,7 +25,7 @@ from simcore.kernels.defects import (
     store_defect_contact,
     strip_removed_fraction,
 )
-from simcore.kernels.elementary import power_positive
+from simcore.kernels.elementary import exp_bounded, log_positive, power_positive
 from simcore.kernels.jit import inline_kernel, kernel, pad_columns
 from simcore.kernels.layout import (
     CONTACT_DIAG_SIZE,
@@ -86,9 +86,11 @@ from simcore.kernels.rotations import cross
 from simcore.kernels.traction import traction_ratio_sq, traction_ratio_terms
 
 
-def _hertz_semi_axes(load_n, ball_diameter_m, pitch_diameter_m, groove_factor, cos_alpha,
-                     race, compliance_per_pa):
-    """Semi-axes a (across the groove) and b (rolling direction) of a ball-race contact [m].
+def _hertz_ellipse(load_n, ball_diameter_m, pitch_diameter_m, groove_factor, cos_alpha, race,
+                   compliance_per_pa):
+    """Semi-axes a (across the groove) and b (rolling direction) of a ball-race contact [m],
+    with the rolling-direction curvature sum 1/R_x [1/m] and ln κ = ln(a/b) [-] (the
+    lubricant pass's inputs).
 
     Parameters
     ----------
@@ -108,6 +110,10 @@ def _hertz_semi_axes(load_n, ball_diameter_m, pitch_diameter_m, groove_factor, c
     Returns
     -------
     a_m, b_m : float
+    inv_rx : float
+        1/R_x [1/m].
+    log_kappa : float
+        ln κ [-].
     """
     d = ball_diameter_m
     gamma = d * cos_alpha / pitch_diameter_m
@@ -120,7 +126,8 @@ def _hertz_semi_axes(load_n, ball_diameter_m, pitch_diameter_m, groove_factor, c
     ratio = inv_rx / inv_ry
     if ratio < 1.0:
         ratio = 1.0 / ratio
-    kappa = HB_KAPPA_COEF * power_positive(ratio, HB_KAPPA_EXP)
+    log_kappa = HB_KAPPA_EXP * log_positive(ratio)  # less ln of the coefficient
+    kappa = HB_KAPPA_COEF * exp_bounded(log_kappa)  # power_positive(ratio, HB_KAPPA_EXP)
     e_int = HB_E_A + HB_E_B / ratio
     sum_rho = inv_rx + inv_ry
     # a = (2κ²E/π)^(1/3)·(3ηQ/(2Σρ))^(1/3), as one cube root (a power is a sizeable share of
@@ -130,14 +137,26 @@ def _hertz_semi_axes(load_n, ball_diameter_m, pitch_diameter_m, groove_factor, c
     a = power_positive(3.0 * kappa * kappa * e_int * compliance_per_pa * load_n
                        / (math.pi * sum_rho), 1.0 / 3.0)
     b = a / kappa  # b* = a*/κ
+    return a, b, inv_rx, log_kappa + LOG_HB_KAPPA_COEF
+
+
+hertz_ellipse = inline_kernel(_hertz_ellipse)
+#: ln of the Brewe-Hamrock coefficient of κ (:data:`simcore.hertz.HB_KAPPA_COEF`).
+LOG_HB_KAPPA_COEF = math.log(HB_KAPPA_COEF)
+
+
+def _hertz_semi_axes(load_n, ball_diameter_m, pitch_diameter_m, groove_factor, cos_alpha,
+                     race, compliance_per_pa):
+    """Semi-axes a (across the groove) and b (rolling direction) of a ball-race contact [m]
+    (:func:`hertz_ellipse`, whose parameters it takes)."""
+    a, b, _, _ = hertz_ellipse(load_n, ball_diameter_m, pitch_diameter_m, groove_factor,
+                               cos_alpha, race, compliance_per_pa)
     return a, b
 
 
+#: Called, not inlined, by the contact kernels: inlining it with its written-out powers at every
+#: call made the first compilation 2.4 times longer; only the Hertz pass inlines the ellipse.
 hertz_semi_axes = kernel(_hertz_semi_axes)
-#: :func:`hertz_semi_axes` inlined by numba into its caller, for the right-hand side's
-#: vectorised pass (:func:`healthy_contact_axes`); its other callers call it (inlining it
-#: there too, with its written-out powers, made the first compilation 2.4 times longer).
-hertz_semi_axes_inlined = inline_kernel(_hertz_semi_axes)
 
 
 @inline_kernel
@@ -156,7 +175,7 @@ def healthy_contact_axes(rows, count, race, race_pos, race_vel, groove_centre_ax
     rows : ndarray (BALL_ROWS·ROW_PITCH,)
         The ROW_* rows (:mod:`simcore.kernels.layout`): the balls' centres, velocities,
         diameters and groove factors in; written: ROW_AXES + 2·race (a, b) [m] and
-        ROW_GEOMETRY + 5·race (ρ [m], ery, erz, ux, ur [-]).
+        ROW_GEOMETRY + 7·race (ρ [m], ery, erz, ux, ur [-], R_x [m], ln κ [-]).
     count : int
         Columns (balls, padded to whole vectors by the caller).
     race : int
@@ -170,7 +189,7 @@ def healthy_contact_axes(rows, count, race, race_pos, race_vel, groove_centre_ax
     rv0, rv1, rv2 = race_vel
     n = ROW_PITCH
     axes = ROW_AXES + 2 * race
-    geometry = ROW_GEOMETRY + 5 * race
+    geometry = ROW_GEOMETRY + 7 * race
     factor = ROW_GROOVE_FACTOR + race
     for j in range(count):
         _, _, _, rho, ery, erz, vx, vr, dist = groove_offset_at(
@@ -186,8 +205,9 @@ def healthy_contact_axes(rows, count, race, race_pos, race_vel, groove_centre_ax
         approach = delta if delta > 0.0 else 0.0
         load = stiffness * approach * math.sqrt(approach) * (1.0 + damping_s_m * rate)
         load = load if load > 0.0 else 0.0
-        a, b = hertz_semi_axes_inlined(load, diameter, pitch_diameter_m, groove_factor, abs(ur),
-                                       race, compliance_per_pa)
+        a, b, inv_rx, log_kappa = hertz_ellipse(load, diameter, pitch_diameter_m,
+                                                groove_factor, abs(ur), race,
+                                                compliance_per_pa)
         rows[axes * n + j] = a
         rows[(axes + 1) * n + j] = b
         rows[geometry * n + j] = rho
@@ -195,6 +215,8 @@ def healthy_contact_axes(rows, count, race, race_pos, race_vel, groove_centre_ax
         rows[(geometry + 2) * n + j] = erz
         rows[(geometry + 3) * n + j] = ux
         rows[(geometry + 4) * n + j] = ur
+        rows[(geometry + 5) * n + j] = 1.0 / inv_rx
+        rows[(geometry + 6) * n + j] = log_kappa
 
 
 @inline_kernel

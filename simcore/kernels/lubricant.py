@@ -176,6 +176,16 @@ def ehl_rolling_force(load_n, speed_m_s, reduced_modulus_pa, radius_x_m, ellipti
     viscosity_pa_s, pressure_viscosity_per_pa : float
         η0 [Pa·s] and α [1/Pa].
     """
+    return ehl_rolling_force_log(load_n, speed_m_s, reduced_modulus_pa, radius_x_m,
+                                 log_positive(ellipticity), viscosity_pa_s,
+                                 pressure_viscosity_per_pa)
+
+
+@inline_kernel
+def ehl_rolling_force_log(load_n, speed_m_s, reduced_modulus_pa, radius_x_m, log_ellipticity,
+                          viscosity_pa_s, pressure_viscosity_per_pa):
+    """:func:`ehl_rolling_force` from ln k, the logarithm of the ellipticity [-] (the Hertz
+    pass has it)."""
     # Straight-line code (selects, the logarithms and the exponential written out,
     # simcore.kernels.elementary), so that a loop over contacts vectorises.
     valid = (load_n > 0.0) & (speed_m_s > 0.0) & (viscosity_pa_s > 0.0)
@@ -186,7 +196,7 @@ def ehl_rolling_force(load_n, speed_m_s, reduced_modulus_pa, radius_x_m, ellipti
     u = viscosity * speed / (reduced_modulus_pa * radius_x_m)
     w = load / scale
     g = pressure_viscosity_per_pa * reduced_modulus_pa
-    log_terms = (HOUPERT_EXP_ELLIPTICITY * log_positive(ellipticity)
+    log_terms = (HOUPERT_EXP_ELLIPTICITY * log_ellipticity
                  + HOUPERT_EXP_SPEED * log_positive(u) + HOUPERT_EXP_LOAD * log_positive(w))
     material = HOUPERT_EXP_MATERIAL * log_positive(g if g > 0.0 else 1.0)
     log_terms += material if g > 0.0 else 0.0
@@ -266,21 +276,25 @@ def rolling_resistance_moment_at(b0, b1, b2, v0, v1, v2, w0, w1, w2, rp0, rp1, r
     over the balls vectorises. 0 where the contact carries nothing."""
     _, _, _, rho, ery, erz, vx, vr, dist = groove_offset_at(
         b0, b1, b2, rp0, rp1, rp2, groove_centre_axial_m, groove_centre_radius_m)
+    ur = vr / dist
+    valid = (load_n > 0.0) & (b_m > 0.0)
     return rolling_resistance_moment_in(
-        v0, v1, v2, w0, w1, w2, rv1, rv2, race_spin_rad_s, rho, ery, erz, vx / dist,
-        vr / dist, ball_diameter_m, pitch_diameter_m, race, load_n, a_m, b_m, compliance_per_pa,
-        viscosity_pa_s, pressure_viscosity_per_pa)
+        v0, v1, v2, w0, w1, w2, rv1, rv2, race_spin_rad_s, rho, ery, erz, vx / dist, ur,
+        ball_diameter_m, rolling_radius_x(ball_diameter_m, pitch_diameter_m, abs(ur), race),
+        log_positive(a_m / (b_m if valid else 1.0) if valid else 1.0), load_n, b_m,
+        compliance_per_pa, viscosity_pa_s, pressure_viscosity_per_pa)
 
 
 @inline_kernel
 def rolling_resistance_moment_in(v0, v1, v2, w0, w1, w2, rv1, rv2, race_spin_rad_s, rho, ery,
-                                 erz, ux, ur, ball_diameter_m, pitch_diameter_m, race, load_n,
-                                 a_m, b_m, compliance_per_pa, viscosity_pa_s,
+                                 erz, ux, ur, ball_diameter_m, radius_x_m, log_ellipticity,
+                                 load_n, b_m, compliance_per_pa, viscosity_pa_s,
                                  pressure_viscosity_per_pa):
     """:func:`rolling_resistance_moment_at` in the contact's groove geometry (the ball's radius
     ρ from the race axis [m], its radial unit vector (0, ery, erz) and the contact normal's
-    axial and radial parts ux, ur [-], :func:`~simcore.kernels.contact.groove_offset`), which
-    the right-hand side's Hertz pass has computed already."""
+    axial and radial parts ux, ur [-], :func:`~simcore.kernels.contact.groove_offset`), its
+    reduced radius R_x [m] and ln k of its ellipticity k = a/b [-]: what the right-hand side's
+    Hertz pass has computed already."""
     valid = (load_n > 0.0) & (b_m > 0.0)
     # Contact frame: z_k = (ux, ur·e_r), y_k = e_t = (0, -erz, ery), x_k = y_k × z_k.
     xk0 = -ur
@@ -293,10 +307,9 @@ def rolling_resistance_moment_in(v0, v1, v2, w0, w1, w2, rv1, rv2, race_spin_rad
     u_ball = -half * (w0 * xk0 + w1 * xk1 + w2 * xk2 + psi_dot * ur)
     u_race = (race_spin_rad_s - psi_dot) * r_point
     u = 0.5 * (u_ball + u_race)
-    r_x = rolling_radius_x(ball_diameter_m, pitch_diameter_m, abs(ur), race)
-    f_r = ehl_rolling_force(load_n, abs(u), 2.0 / compliance_per_pa, r_x,
-                            a_m / (b_m if valid else 1.0), viscosity_pa_s,
-                            pressure_viscosity_per_pa)
+    r_x = radius_x_m
+    f_r = ehl_rolling_force_log(load_n, abs(u), 2.0 / compliance_per_pa, r_x, log_ellipticity,
+                                viscosity_pa_s, pressure_viscosity_per_pa)
     m = f_r * r_x if u > 0.0 else -f_r * r_x
     m = m if valid else 0.0
     return m * xk0, m * xk1, m * xk2

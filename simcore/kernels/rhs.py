@@ -173,7 +173,6 @@ def lubricant_pass(rows, z, ring_vel, ring_spin, housing_vel, p):
     """
     rv1, rv2 = ring_vel[1], ring_vel[2]
     hv0, hv1, hv2 = housing_vel[0], housing_vel[1], housing_vel[2]
-    dm = p[P_PITCH_DIAMETER]
     comp_i = p[P_INNER_COMPLIANCE]
     comp_o = p[P_OUTER_COMPLIANCE]
     eta0 = p[P_OIL_VISCOSITY]
@@ -182,7 +181,7 @@ def lubricant_pass(rows, z, ring_vel, ring_spin, housing_vel, p):
     mu_e = p[P_DRAG_VISCOSITY]
     n = ROW_PITCH
     gi = ROW_GEOMETRY
-    go = ROW_GEOMETRY + 5
+    go = ROW_GEOMETRY + 7
     for j in range(pad_columns(rows, n, ROW_AXES, z)):
         v0 = rows[ROW_VEL * n + j]
         v1 = rows[(ROW_VEL + 1) * n + j]
@@ -194,13 +193,12 @@ def lubricant_pass(rows, z, ring_vel, ring_spin, housing_vel, p):
         mi0, mi1, mi2 = rolling_resistance_moment_in(
             v0, v1, v2, w0, w1, w2, rv1, rv2, ring_spin, rows[gi * n + j],
             rows[(gi + 1) * n + j], rows[(gi + 2) * n + j], rows[(gi + 3) * n + j],
-            rows[(gi + 4) * n + j], d_j, dm, RACE_INNER, rows[ROW_INNER * n + j],
-            rows[(ROW_INNER + 1) * n + j], rows[(ROW_INNER + 2) * n + j], comp_i, eta0,
-            alpha_pv)
+            rows[(gi + 4) * n + j], d_j, rows[(gi + 5) * n + j], rows[(gi + 6) * n + j],
+            rows[ROW_INNER * n + j], rows[(ROW_INNER + 2) * n + j], comp_i, eta0, alpha_pv)
         mo0, mo1, mo2 = rolling_resistance_moment_in(
             v0, v1, v2, w0, w1, w2, hv1, hv2, 0.0, rows[go * n + j], rows[(go + 1) * n + j],
-            rows[(go + 2) * n + j], rows[(go + 3) * n + j], rows[(go + 4) * n + j], d_j, dm,
-            RACE_OUTER, rows[ROW_OUTER * n + j], rows[(ROW_OUTER + 1) * n + j],
+            rows[(go + 2) * n + j], rows[(go + 3) * n + j], rows[(go + 4) * n + j], d_j,
+            rows[(go + 5) * n + j], rows[(go + 6) * n + j], rows[ROW_OUTER * n + j],
             rows[(ROW_OUTER + 2) * n + j], comp_o, eta0, alpha_pv)
         g0, g1, g2 = ball_drag_at(v0 - hv0, v1 - hv1, v2 - hv2, d_j, rho_e, mu_e,
                                   rows[ROW_DRAG_FACTOR * n + j])
