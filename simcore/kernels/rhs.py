@@ -273,8 +273,6 @@ def bearing_rhs(t, y, p, work, dydt):
     cage_moment = work[W_POCKET_MOMENT:W_POCKET_MOMENT + 3]
     spall = p[P_SPALL:P_SPALL + SPALL_SIZE]
     spall_at = spall_position(y, spall)
-    # The Hertz ellipses of every ball's two contacts without a defect, in loops that LLVM
-    # vectorises (two powers a contact, calls that would keep the ball loop scalar).
     # The balls' motion and geometry as rows for the vectorised passes, padded to whole vectors
     # (pad_columns: copies of ball 0, unused); the Hertz ellipses of every ball's two contacts
     # without a defect, with their groove geometry, in two loops over them.
